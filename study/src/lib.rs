@@ -12,9 +12,11 @@
 //! - [`export`]: long-format CSV for pandas, R and DuckDB.
 //! - [`stats`]: the statistics core.
 //!
+//! - [`web`]: the participant's questionnaire page and the experimenter's console (axum), a
+//!   layer over [`questionnaire`] and [`session`].
+//!
 //! It never depends on the runtime: it defines a trait for playing a game and the runtime
-//! implements it. It is not the web page (questionnaires and the experimenter console), which is
-//! a layer over [`questionnaire`] and [`session`].
+//! implements it.
 
 pub mod clock;
 pub mod export;
@@ -27,3 +29,4 @@ pub mod session;
 pub mod stats;
 pub mod store;
 mod synthetic;
+pub mod web;

@@ -15,6 +15,7 @@
 
 mod commands;
 mod game;
+mod live;
 mod respondent;
 
 use std::collections::BTreeSet;
@@ -35,6 +36,7 @@ use crate::store::{
 pub use crate::synthetic::SyntheticParticipant;
 pub use commands::{Checkpoint, Command, CommandSource, ConsoleClosed, ScriptedCommands};
 pub use game::{GameError, GamePlayer, GameRequest, Lateness, PlayedGame, PERSON};
+pub use live::{GaugeReading, LiveGauges, SessionLive, SessionView};
 pub use respondent::{Respondent, SectionHistory, SessionHistory};
 
 /// How a session ended (or stopped).
@@ -143,6 +145,9 @@ pub struct SessionOptions {
     pub testing_mode: bool,
     /// Attempts at one game slot when the loop aborts it, before the session is aborted.
     pub max_attempts_per_game: u32,
+    /// Where the session stands, for the experimenter's console (the game player writes its
+    /// gauges).
+    pub live: std::sync::Arc<SessionLive>,
 }
 
 impl SessionOptions {
@@ -169,6 +174,7 @@ impl SessionOptions {
             commands: Box::new(commands),
             testing_mode: true,
             max_attempts_per_game: 3,
+            live: SessionLive::new(),
         }
     }
 
@@ -185,6 +191,7 @@ impl SessionOptions {
             commands,
             testing_mode: false,
             max_attempts_per_game: 3,
+            live: SessionLive::new(),
         }
     }
 }
@@ -376,6 +383,15 @@ impl<'s> SessionRunner<'s> {
             )?;
         }
         let done = store.done_steps(session_id)?;
+        options.live.update(|v| {
+            v.session_id = Some(session_id);
+            v.participant = participant.to_string();
+            v.protocol = protocol.name.clone();
+            v.state = "waiting_for_start".into();
+            v.steps_total = plan.steps.len();
+            v.steps_done = plan.steps.iter().filter(|s| done.contains(&s.key())).count();
+            v.step = plan.steps.iter().map(|s| s.key()).find(|k| !done.contains(k));
+        });
         Ok(SessionRunner {
             store,
             options,
@@ -422,6 +438,9 @@ impl<'s> SessionRunner<'s> {
     }
 
     fn event(&self, game_id: Option<i64>, kind: &str, detail: &str) -> Result<(), StoreError> {
+        self.options
+            .live
+            .event(format!("{:.1} s {kind} {detail}", self.session_time_s()).trim().to_owned());
         self.store.add_event(
             self.session_id,
             game_id,
@@ -608,8 +627,11 @@ impl<'s> SessionRunner<'s> {
                 }
             }
             if self.started && !self.paused {
+                self.options.live.update(|v| v.state = "running".into());
                 return Ok(None);
             }
+            let state = if self.paused { "paused" } else { "waiting_for_start" };
+            self.options.live.update(|v| v.state = state.into());
             // Waiting for start or resume: let a little time pass (the wall clock sleeps).
             self.options.clock.wait_s(0.1);
         }
@@ -628,10 +650,29 @@ impl<'s> SessionRunner<'s> {
                 break SessionStatus::Completed;
             };
             let step = self.plan.steps[i].clone();
+            let key = step.key();
+            self.options.live.update(|v| v.step = Some(key));
             if let Some(stop) = self.run_step(&step, player)? {
                 break stop;
             }
+            let steps_done = self.done.len();
+            self.options.live.update(|v| v.steps_done = steps_done);
         };
+        let (state, reason) = match &status {
+            SessionStatus::Completed => ("completed", None),
+            SessionStatus::Aborted(r) => ("aborted", Some(r.clone())),
+            SessionStatus::Suspended(r) => ("suspended", Some(r.clone())),
+        };
+        let session_time_s = self.session_time_s();
+        self.options.live.update(|v| {
+            v.state = state.into();
+            v.reason = reason;
+            v.awaiting = None;
+            v.session_time_s = session_time_s;
+            if state == "completed" {
+                v.step = None;
+            }
+        });
         let games_completed: u32 = self
             .store
             .connection()
@@ -678,6 +719,12 @@ impl<'s> SessionRunner<'s> {
             session_start_unix_s: self.session_start_unix_s(),
         };
         self.store.add_heart_rate(&hr, &samples)?;
+        let last = samples.last().and_then(|s| s.rate_bpm);
+        let session_time_s = self.session_time_s();
+        self.options.live.update(|v| {
+            v.heart_rate_bpm = last;
+            v.session_time_s = session_time_s;
+        });
         Ok(samples)
     }
 
@@ -786,17 +833,41 @@ impl<'s> SessionRunner<'s> {
                     return Ok(None);
                 }
                 self.awaiting = Some((q.clone(), key.clone(), section));
+                let qid = q.id.clone();
+                self.options.live.update(|v| {
+                    v.awaiting = Some(qid);
+                    v.state = "awaiting_answers".into();
+                });
                 let history = self.history()?;
-                match self.options.respondent.answer(&q, &history) {
-                    Some(form) => self.submit_answers(&q.id, &form)?,
-                    None => {
+                loop {
+                    let Some(form) = self.options.respondent.answer(&q, &history) else {
                         self.event(None, "awaiting_answers", &q.id)?;
+                        // The wait may have ended because the experimenter aborted.
+                        if let Some(stop) = self.handle_commands()? {
+                            return Ok(Some(stop));
+                        }
                         return Ok(Some(SessionStatus::Suspended(format!(
                             "awaiting answers to {}",
                             q.id
                         ))));
+                    };
+                    match self.submit_answers(&q.id, &form) {
+                        Ok(()) => {
+                            self.options.respondent.answers_stored(&q);
+                            break;
+                        }
+                        Err(SessionError::Answers(errors)) => {
+                            if !self.options.respondent.answers_refused(&q, &errors) {
+                                return Err(SessionError::Answers(errors));
+                            }
+                        }
+                        Err(other) => return Err(other),
                     }
                 }
+                self.options.live.update(|v| {
+                    v.awaiting = None;
+                    v.state = "running".into();
+                });
             }
         }
         Ok(None)
@@ -920,10 +991,19 @@ impl<'s> SessionRunner<'s> {
         };
         self.store
             .end_game(game_id, &result, &played.frames, &samples, &hr)?;
+        let last_rate = samples.last().and_then(|s| s.rate_bpm);
+        let score = played.summary.total;
+        self.options.live.update(|v| {
+            v.heart_rate_bpm = last_rate;
+            v.last_game = Some((key.to_owned(), score));
+            v.session_time_s = end_s;
+        });
         match &played.abort_reason {
             None => {
                 self.done.insert(key.to_owned());
                 self.games_completed_this_run += 1;
+                let completed = self.games_completed_this_run;
+                self.options.live.update(|v| v.games_completed = completed);
                 Ok(None)
             }
             Some(reason) if attempt >= self.options.max_attempts_per_game => {

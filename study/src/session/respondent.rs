@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::questionnaire::{FormAnswers, Questionnaire};
+use crate::questionnaire::{AnswerErrors, FormAnswers, Questionnaire};
 
 /// One section's games so far, what a participant remembers when answering.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -48,4 +48,12 @@ pub trait Respondent {
         questionnaire: &Questionnaire,
         history: &SessionHistory,
     ) -> Option<FormAnswers>;
+    /// The answers just given were stored.
+    fn answers_stored(&mut self, _questionnaire: &Questionnaire) {}
+    /// The answers just given were refused, every problem named in `errors`. `true`: ask again
+    /// (a person corrects the form); `false` (the default): the session stops with the errors,
+    /// since a respondent that cannot correct itself would be asked for ever.
+    fn answers_refused(&mut self, _questionnaire: &Questionnaire, _errors: &AnswerErrors) -> bool {
+        false
+    }
 }
