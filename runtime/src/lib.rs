@@ -9,6 +9,7 @@
 //! - [`tracker_cmd`], [`track_cmd`]: `fencing tracker` (a simulated tracker publishing over
 //!   iceoryx2) and `fencing track` (offline filtering and smoothing of a recorded stream).
 //! - [`bench_tracking`]: the tracking figures of `fencing bench`.
+//! - [`recorder`]: the recorder thread writing every game to a rerun `.rrd` file.
 
 pub mod bench;
 pub mod alloc_count;
@@ -18,6 +19,7 @@ pub mod config;
 pub mod controller;
 pub mod game_loop;
 pub mod play;
+pub mod recorder;
 pub mod rescore;
 pub mod robot;
 pub mod simulate;

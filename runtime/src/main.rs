@@ -102,6 +102,9 @@ enum Command {
         /// Write every game's cue track (440 Hz score, 300 Hz penalty) as game-NNN.wav here.
         #[arg(long)]
         wav_dir: Option<PathBuf>,
+        /// Write every game's rerun recording as game-NNN-seed-S.rrd here (open with `rerun FILE`).
+        #[arg(long)]
+        rrd_dir: Option<PathBuf>,
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
@@ -168,6 +171,9 @@ enum Command {
         /// Where the score cues go: none, wav:PATH, or device (built with --features fencing-audio/sound-device).
         #[arg(long, default_value = "none")]
         audio: String,
+        /// Write the game's rerun recording to this .rrd file (open with `rerun FILE`).
+        #[arg(long)]
+        rrd: Option<PathBuf>,
     },
     /// Measure: robot, game loop, ONNX inference, tracking, audio (JSON figures).
     Bench {
@@ -224,7 +230,7 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
-        Command::Play { defender, service, duration, wait_for_tracker, seed, audio } => {
+        Command::Play { defender, service, duration, wait_for_tracker, seed, audio, rrd } => {
             let request = fencing_runtime::play::PlayRequest {
                 arena: fencing_game::Arena::default(),
                 rules: fencing_game::Rules::default(),
@@ -234,10 +240,15 @@ fn run(cli: Cli) -> Result<(), String> {
                 wait_for_tracker_s: wait_for_tracker,
                 seed,
                 audio,
+                rrd,
             };
             let report = fencing_runtime::play::play_realtime(&request)?;
             println!("{}", serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?);
-            Ok(())
+            // The summary is printed either way; a recording that failed fails the command.
+            match report.recording.as_ref().and_then(|r| r.error.clone()) {
+                Some(e) => Err(e),
+                None => Ok(()),
+            }
         }
         Command::Bench { json: _, games, no_tracking } => {
             let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
@@ -318,8 +329,8 @@ fn run(cli: Cli) -> Result<(), String> {
             }
             Ok(())
         }
-        Command::Simulate { defender, attacker, games, seed, arena, rules, library, speed_scale, wav_dir, json } => {
-            if let Some(dir) = &wav_dir {
+        Command::Simulate { defender, attacker, games, seed, arena, rules, library, speed_scale, wav_dir, rrd_dir, json } => {
+            for dir in wav_dir.iter().chain(rrd_dir.iter()) {
                 std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
             }
             let arena = config::load_arena(arena.as_deref()).map_err(|e| e.to_string())?;
@@ -333,7 +344,7 @@ fn run(cli: Cli) -> Result<(), String> {
             }
             let mut settings = fencing_runtime::game_loop::setup::SimulationSettings::new(arena, rules);
             settings.speed_scale = speed_scale;
-            let request = fencing_runtime::simulate::SimulateRequest { defender, attacker, games, seed, settings, wav_dir };
+            let request = fencing_runtime::simulate::SimulateRequest { defender, attacker, games, seed, settings, wav_dir, rrd_dir };
             let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
             let report = fencing_runtime::simulate::simulate(&request, &library, |done, total| {
                 if terminal {
@@ -358,6 +369,9 @@ fn run(cli: Cli) -> Result<(), String> {
                     );
                 }
                 println!("{} vs {}: mean {:.1} ± {:.1} (sd) over {} games", report.defender, report.attacker, report.mean_score, report.sd_score, report.games.len());
+                for r in report.recordings.iter().flatten() {
+                    println!("{}: {} records written, {} dropped", r.path.display(), r.written, r.dropped);
+                }
             }
             Ok(())
         }

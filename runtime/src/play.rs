@@ -11,7 +11,8 @@ use glamx::{DPose3, DQuat, DVec3};
 use serde::Serialize;
 
 use crate::controller::{ArmConfig, DefenderArm};
-use crate::game_loop::{play, BufferSink, Game, GameSummary, PacingPolicy, PersonSide, RealClock, TrackedPerson};
+use crate::game_loop::{play, BufferSink, FanOut, Game, GameSummary, PacingPolicy, PersonSide, RealClock, TickSink, TrackedPerson};
+use crate::recorder::{Recorder, RecorderConfig, RecorderReport, DEFAULT_QUEUE_CAPACITY};
 
 /// What to play.
 #[derive(Debug, Clone)]
@@ -32,6 +33,8 @@ pub struct PlayRequest {
     pub seed: u64,
     /// Where the cues go: `none`, `wav:PATH`, or `device` (with the `sound-device` feature).
     pub audio: String,
+    /// Where to write the game's rerun recording, if anywhere.
+    pub rrd: Option<std::path::PathBuf>,
 }
 
 /// Quantiles of a series, µs.
@@ -74,6 +77,9 @@ pub struct PlayReport {
     pub peak_memory_mb: Option<f64>,
     /// Cues queued and dropped, and what the sink wrote.
     pub audio: serde_json::Value,
+    /// The rerun recording (with `--rrd`): records received, written, dropped, and any error.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub recording: Option<RecorderReport>,
 }
 
 fn peak_memory_mb() -> Option<f64> {
@@ -120,7 +126,21 @@ pub fn play_realtime(request: &PlayRequest) -> Result<PlayReport, String> {
     let mut game = Game::new(request.arena, rules, pacing, arm, defender, person, request.seed).with_cues(cues);
     let max_paused = (pacing.max_paused_s / rules.tick_s).ceil() as usize;
     let mut sink = BufferSink::with_capacity(rules.round_ticks as usize + max_paused + 16);
-    let summary = play(&mut game, &mut RealClock, &mut sink);
+    // The recorder starts before the game, so that a file that cannot be written stops the
+    // command before the arm moves.
+    let mut recorder = match &request.rrd {
+        Some(path) => {
+            let name = format!("{} vs person, seed {}", request.defender, request.seed);
+            let config = RecorderConfig { path: path.clone(), name, arena: request.arena, rules, queue_capacity: DEFAULT_QUEUE_CAPACITY };
+            Some(Recorder::start(config).map_err(|e| e.to_string())?)
+        }
+        None => None,
+    };
+    let summary = match recorder.as_mut() {
+        Some(r) => play(&mut game, &mut RealClock, &mut FanOut { first: &mut sink, second: r as &mut dyn TickSink }),
+        None => play(&mut game, &mut RealClock, &mut sink),
+    };
+    let recording = recorder.map(Recorder::finish);
     let tick_ns = (rules.tick_s * 1e9) as u64;
     let lateness: Vec<u64> = sink.records.iter().map(|r| r.lateness_ns).collect();
     let missed = lateness.iter().filter(|&&l| l > tick_ns).count();
@@ -144,5 +164,6 @@ pub fn play_realtime(request: &PlayRequest) -> Result<PlayReport, String> {
             serde_json::json!({ "queued": cue_stats.queued, "dropped": cue_stats.dropped, "sink": output.sink, "wav": output.wav })
         },
         game: summary,
+        recording,
     })
 }

@@ -13,15 +13,20 @@ use fencing_policies::Library;
 use fencing_runtime::alloc_count::{counting, is_installed, CountingAllocator, UncountedPlant};
 use fencing_runtime::game_loop::setup::{policies, simulated_game_on, SimulationSettings, SIMULATION_START_NS};
 use fencing_runtime::game_loop::{BufferSink, TickSink};
+use fencing_runtime::recorder::{Recorder, RecorderConfig};
+use fencing_runtime::simulate::game_ticks_bound;
 
 #[global_allocator]
 static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 fn allocations_in_ticks(defender: &str, attacker: &str, seed: u64) -> (u64, u64) {
+    allocations_in_ticks_into(defender, attacker, seed, &mut BufferSink::with_capacity(4000))
+}
+
+fn allocations_in_ticks_into(defender: &str, attacker: &str, seed: u64, sink: &mut dyn TickSink) -> (u64, u64) {
     let settings = SimulationSettings::new(Arena::default(), Rules::default());
     let (d, a) = policies(&Library::shipped(), &settings, defender, attacker).unwrap();
     let mut game = simulated_game_on(&settings, d, a, seed, UncountedPlant).unwrap();
-    let mut sink = BufferSink::with_capacity(4000);
     let tick_ns = 10_000_000;
     let warm_up = 100;
     let (mut k, mut total) = (0u64, 0u64);
@@ -51,4 +56,21 @@ fn a_whole_game_allocates_nothing_inside_its_ticks() {
         assert!(ticks >= 1900);
         assert_eq!(allocations, 0, "{defender} vs {attacker}: {allocations} allocations in {ticks} ticks");
     }
+}
+
+#[test]
+fn recording_a_game_allocates_nothing_inside_its_ticks() {
+    // The recorder's sink in the tick: one push into the ring allocated at start. Its thread
+    // (rerun's serialisation, the file) allocates, outside the tick and on another thread,
+    // which the per-thread count leaves out by construction.
+    let dir = tempfile::tempdir().unwrap();
+    let settings = SimulationSettings::new(Arena::default(), Rules::default());
+    let path = dir.path().join("counted.rrd");
+    let config = RecorderConfig { path, name: "counted".into(), arena: settings.arena, rules: settings.rules, queue_capacity: game_ticks_bound(&settings) };
+    let mut recorder = Recorder::start(config).unwrap();
+    let (allocations, ticks) = allocations_in_ticks_into("heuristic", "stab", 5, &mut recorder);
+    let report = recorder.finish();
+    assert!(ticks >= 1900);
+    assert_eq!(allocations, 0, "{allocations} allocations in {ticks} ticks with the recorder");
+    assert_eq!((report.dropped, report.written, report.error), (0, report.received, None));
 }

@@ -111,6 +111,21 @@ impl TickSink for BufferSink {
     }
 }
 
+/// Hands every record to two sinks (a buffer for the summary and a recorder, say).
+pub struct FanOut<'a> {
+    /// The first sink.
+    pub first: &'a mut dyn TickSink,
+    /// The second sink.
+    pub second: &'a mut dyn TickSink,
+}
+
+impl TickSink for FanOut<'_> {
+    fn accept(&mut self, record: &TickRecord) {
+        self.first.accept(record);
+        self.second.accept(record);
+    }
+}
+
 /// Discards records (benchmarks of the loop alone).
 #[derive(Debug, Default)]
 pub struct NullSink;

@@ -12,5 +12,5 @@ pub mod person;
 pub mod setup;
 
 pub use clock::{Clock, RealClock, SimulatedClock};
-pub use game::{play, BufferSink, Game, GameSummary, NullSink, PacingPolicy, TickRecord, TickSink};
+pub use game::{play, BufferSink, FanOut, Game, GameSummary, NullSink, PacingPolicy, TickRecord, TickSink};
 pub use person::{PersonSense, PersonSide, SimulatedPerson, TrackedPerson};
