@@ -74,16 +74,15 @@ fn a_synthetic_session_answers_every_questionnaire_through_http() {
     let protocol = demo();
     let participant = ParticipantId::parse("W01").unwrap();
     let seed = 11;
-    let mut options = SessionOptions::synthetic(
-        &protocol,
-        &participant,
-        Some(seed),
-        Default::default(),
-    );
+    let mut options =
+        SessionOptions::synthetic(&protocol, &participant, Some(seed), Default::default());
     let (console, respondent, commands) = WebConsole::start(
         loopback(),
         options.live.clone(),
-        Box::new(SyntheticParticipant::new(seed, &protocol.testing_strategies)),
+        Box::new(SyntheticParticipant::new(
+            seed,
+            &protocol.testing_strategies,
+        )),
         true,
     )
     .unwrap();
@@ -112,9 +111,22 @@ fn a_synthetic_session_answers_every_questionnaire_through_http() {
         &store,
         "SELECT COUNT(DISTINCT questionnaire) FROM questionnaire_answers",
     );
-    assert!(stored_questionnaires >= 8, "demo asks ≥ 8 questionnaires, {stored_questionnaires} stored");
-    assert_eq!(i64::from(answered.answered), stored_questionnaires, "every stored answer came over HTTP");
-    assert_eq!(count(&store, "SELECT COUNT(*) FROM events WHERE kind = 'answers_refused'"), 0);
+    assert!(
+        stored_questionnaires >= 8,
+        "demo asks ≥ 8 questionnaires, {stored_questionnaires} stored"
+    );
+    assert_eq!(
+        i64::from(answered.answered),
+        stored_questionnaires,
+        "every stored answer came over HTTP"
+    );
+    assert_eq!(
+        count(
+            &store,
+            "SELECT COUNT(*) FROM events WHERE kind = 'answers_refused'"
+        ),
+        0
+    );
     console.stop().unwrap();
 }
 
@@ -132,7 +144,8 @@ fn refused_answers_name_each_problem_and_store_nothing_until_corrected() {
     let mut store = Store::open(&dir.path().join("s.sqlite")).unwrap();
     let protocol = tam_only();
     let participant = ParticipantId::parse("W02").unwrap();
-    let mut options = SessionOptions::synthetic(&protocol, &participant, Some(5), Default::default());
+    let mut options =
+        SessionOptions::synthetic(&protocol, &participant, Some(5), Default::default());
     let (console, respondent, commands) = WebConsole::start(
         loopback(),
         options.live.clone(),
@@ -183,7 +196,10 @@ fn refused_answers_name_each_problem_and_store_nothing_until_corrected() {
                 .send_json(serde_json::json!({"questionnaire_id": id, "answers": answers}))
                 .unwrap();
             let status = r.status().as_u16();
-            (status, r.body_mut().read_json::<serde_json::Value>().unwrap())
+            (
+                status,
+                r.body_mut().read_json::<serde_json::Value>().unwrap(),
+            )
         };
         let (status, body) = post(&answers);
         assert_eq!(status, 422, "{body}");
@@ -193,12 +209,24 @@ fn refused_answers_name_each_problem_and_store_nothing_until_corrected() {
             .iter()
             .map(|e| e["field"].as_str().unwrap())
             .collect();
-        assert_eq!(fields, vec![items[0].as_str(), items[items.len() - 1].as_str()], "{body}");
-        assert!(body["message"].as_str().unwrap().contains("not on the 5-point scale"), "{body}");
+        assert_eq!(
+            fields,
+            vec![items[0].as_str(), items[items.len() - 1].as_str()],
+            "{body}"
+        );
+        assert!(
+            body["message"]
+                .as_str()
+                .unwrap()
+                .contains("not on the 5-point scale"),
+            "{body}"
+        );
         // Nothing stored yet (the store is read by a second connection, as a researcher would).
         let peek = rusqlite::Connection::open(&db).unwrap();
         let n: i64 = peek
-            .query_row("SELECT COUNT(*) FROM questionnaire_answers", [], |r| r.get(0))
+            .query_row("SELECT COUNT(*) FROM questionnaire_answers", [], |r| {
+                r.get(0)
+            })
             .unwrap();
         assert_eq!(n, 0);
         // A field that is not an item is refused too.
@@ -214,7 +242,14 @@ fn refused_answers_name_each_problem_and_store_nothing_until_corrected() {
         assert_eq!(post(&answers).0, 409);
         (id, items)
     });
-    let report = run_session(&protocol, &participant, &mut store, &mut ScriptedGame::default(), options).unwrap();
+    let report = run_session(
+        &protocol,
+        &participant,
+        &mut store,
+        &mut ScriptedGame::default(),
+        options,
+    )
+    .unwrap();
     let (id, items) = client.join().unwrap();
     assert_eq!(report.status, SessionStatus::Completed);
     let stored: Vec<(String, String)> = {
@@ -229,7 +264,13 @@ fn refused_answers_name_each_problem_and_store_nothing_until_corrected() {
     };
     assert_eq!(stored.len(), items.len());
     assert_eq!(stored[0], (items[0].clone(), "5".to_owned()));
-    assert_eq!(count(&store, "SELECT COUNT(*) FROM events WHERE kind = 'answers_refused'"), 2);
+    assert_eq!(
+        count(
+            &store,
+            "SELECT COUNT(*) FROM events WHERE kind = 'answers_refused'"
+        ),
+        2
+    );
     console.stop().unwrap();
 }
 
@@ -239,7 +280,8 @@ fn the_console_needs_its_token_streams_the_session_and_aborts_it() {
     let mut store = Store::open(&dir.path().join("s.sqlite")).unwrap();
     let protocol = tam_only();
     let participant = ParticipantId::parse("W03").unwrap();
-    let mut options = SessionOptions::synthetic(&protocol, &participant, Some(9), Default::default());
+    let mut options =
+        SessionOptions::synthetic(&protocol, &participant, Some(9), Default::default());
     // No autostart: the session waits for the console's start.
     let (console, respondent, commands) = WebConsole::start(
         loopback(),
@@ -255,13 +297,24 @@ fn the_console_needs_its_token_streams_the_session_and_aborts_it() {
     let participant_url = console.participant_url();
     let client = std::thread::spawn(move || {
         let agent = http();
-        let get = |path: &str| agent.get(&format!("{base}{path}")).call().unwrap().status().as_u16();
+        let get = |path: &str| {
+            agent
+                .get(&format!("{base}{path}"))
+                .call()
+                .unwrap()
+                .status()
+                .as_u16()
+        };
         assert_eq!(get("/console"), 401);
         assert_eq!(get("/console?token=wrong"), 401);
         assert_eq!(get("/console/events"), 401);
         assert_eq!(get("/console/api/state"), 401);
         assert_eq!(get(&format!("/console?token={token}")), 200);
-        assert_eq!(get("/p/not-the-key/"), 404, "the participant page needs its key");
+        assert_eq!(
+            get("/p/not-the-key/"),
+            404,
+            "the participant page needs its key"
+        );
         assert_eq!(get("/p/not-the-key/api/questionnaire"), 404);
         let no_token = agent
             .post(&format!("{base}/console/api/command"))
@@ -312,8 +365,18 @@ fn the_console_needs_its_token_streams_the_session_and_aborts_it() {
             }
             std::thread::sleep(Duration::from_millis(5));
         }
-        assert_eq!(command(Command::Note { text: "participant asked for water".into() }), 202);
-        assert_eq!(command(Command::Abort { reason: "participant withdrew".into() }), 202);
+        assert_eq!(
+            command(Command::Note {
+                text: "participant asked for water".into()
+            }),
+            202
+        );
+        assert_eq!(
+            command(Command::Abort {
+                reason: "participant withdrew".into()
+            }),
+            202
+        );
         let bad = agent
             .post(&format!("{base}/console/api/command?token={token}"))
             .send("{\"command\":\"explode\"}")
@@ -335,10 +398,30 @@ fn the_console_needs_its_token_streams_the_session_and_aborts_it() {
         }
         assert!(saw_abort);
     });
-    let report = run_session(&protocol, &participant, &mut store, &mut ScriptedGame::default(), options).unwrap();
-    assert_eq!(report.status, SessionStatus::Aborted("participant withdrew".into()));
+    let report = run_session(
+        &protocol,
+        &participant,
+        &mut store,
+        &mut ScriptedGame::default(),
+        options,
+    )
+    .unwrap();
+    assert_eq!(
+        report.status,
+        SessionStatus::Aborted("participant withdrew".into())
+    );
     client.join().unwrap();
-    assert_eq!(count(&store, "SELECT COUNT(*) FROM questionnaire_answers"), 0);
-    assert_eq!(count(&store, "SELECT COUNT(*) FROM games WHERE status = 'completed'"), 1, "the game before the abort is kept");
+    assert_eq!(
+        count(&store, "SELECT COUNT(*) FROM questionnaire_answers"),
+        0
+    );
+    assert_eq!(
+        count(
+            &store,
+            "SELECT COUNT(*) FROM games WHERE status = 'completed'"
+        ),
+        1,
+        "the game before the abort is kept"
+    );
     console.stop().unwrap();
 }

@@ -100,3 +100,23 @@ pub trait HeartRateSource {
         activity: Activity<'_>,
     ) -> Vec<HeartRateSample>;
 }
+
+/// No sensor connected (or the BLE source not built): the session runs without heart rate.
+/// The session records `none` as its source, so an analysis sees that the rates are missing
+/// rather than zero; no sample, not even a dropout, is invented.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoSensor;
+
+impl HeartRateSource for NoSensor {
+    fn name(&self) -> &str {
+        "none"
+    }
+    fn collect(
+        &mut self,
+        _start_s: f64,
+        _duration_s: f64,
+        _activity: Activity<'_>,
+    ) -> Vec<HeartRateSample> {
+        Vec::new()
+    }
+}

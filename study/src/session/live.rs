@@ -63,12 +63,22 @@ impl LiveGauges {
 
     /// One tick's figures (called from the tick: atomics only).
     #[allow(clippy::too_many_arguments)]
-    pub fn tick(&self, round_tick: u32, score: i64, paused: bool, lateness_ns: u64, late: bool, compute_ns: u64, arm_holding: bool) {
+    pub fn tick(
+        &self,
+        round_tick: u32,
+        score: i64,
+        paused: bool,
+        lateness_ns: u64,
+        late: bool,
+        compute_ns: u64,
+        arm_holding: bool,
+    ) {
         self.round_tick.store(round_tick, Ordering::Relaxed);
         self.score.store(score, Ordering::Relaxed);
         self.paused.store(paused, Ordering::Relaxed);
         self.last_lateness_ns.store(lateness_ns, Ordering::Relaxed);
-        self.max_lateness_ns.fetch_max(lateness_ns, Ordering::Relaxed);
+        self.max_lateness_ns
+            .fetch_max(lateness_ns, Ordering::Relaxed);
         if late {
             self.late_ticks.fetch_add(1, Ordering::Relaxed);
         }
@@ -185,12 +195,19 @@ mod tests {
         let r = g.read();
         assert!(r.in_game);
         assert_eq!((r.round_tick, r.round_ticks, r.score), (3, 2000, 10));
-        assert_eq!((r.late_ticks, r.max_lateness_ns, r.last_lateness_ns), (1, 7_000_000, 200));
+        assert_eq!(
+            (r.late_ticks, r.max_lateness_ns, r.last_lateness_ns),
+            (1, 7_000_000, 200)
+        );
         assert!(r.paused && r.arm_holding);
         g.end_game();
         assert!(!g.read().in_game);
         g.begin_game(1000);
-        assert_eq!(g.read().late_ticks, 0, "a new game starts its counts afresh");
+        assert_eq!(
+            g.read().late_ticks,
+            0,
+            "a new game starts its counts afresh"
+        );
     }
 
     #[test]

@@ -389,8 +389,16 @@ impl<'s> SessionRunner<'s> {
             v.protocol = protocol.name.clone();
             v.state = "waiting_for_start".into();
             v.steps_total = plan.steps.len();
-            v.steps_done = plan.steps.iter().filter(|s| done.contains(&s.key())).count();
-            v.step = plan.steps.iter().map(|s| s.key()).find(|k| !done.contains(k));
+            v.steps_done = plan
+                .steps
+                .iter()
+                .filter(|s| done.contains(&s.key()))
+                .count();
+            v.step = plan
+                .steps
+                .iter()
+                .map(|s| s.key())
+                .find(|k| !done.contains(k));
         });
         Ok(SessionRunner {
             store,
@@ -438,9 +446,11 @@ impl<'s> SessionRunner<'s> {
     }
 
     fn event(&self, game_id: Option<i64>, kind: &str, detail: &str) -> Result<(), StoreError> {
-        self.options
-            .live
-            .event(format!("{:.1} s {kind} {detail}", self.session_time_s()).trim().to_owned());
+        self.options.live.event(
+            format!("{:.1} s {kind} {detail}", self.session_time_s())
+                .trim()
+                .to_owned(),
+        );
         self.store.add_event(
             self.session_id,
             game_id,
@@ -630,7 +640,11 @@ impl<'s> SessionRunner<'s> {
                 self.options.live.update(|v| v.state = "running".into());
                 return Ok(None);
             }
-            let state = if self.paused { "paused" } else { "waiting_for_start" };
+            let state = if self.paused {
+                "paused"
+            } else {
+                "waiting_for_start"
+            };
             self.options.live.update(|v| v.state = state.into());
             // Waiting for start or resume: let a little time pass (the wall clock sleeps).
             self.options.clock.wait_s(0.1);

@@ -82,10 +82,7 @@ pub fn answer_until_ended(
             .call()
             .map_err(|e| transport(&state_url, &e))?;
         if resp.status() != 200 {
-            return Err(transport(
-                &state_url,
-                &format!("status {}", resp.status()),
-            ));
+            return Err(transport(&state_url, &format!("status {}", resp.status())));
         }
         let state: ParticipantState = resp
             .body_mut()

@@ -143,7 +143,10 @@ struct Shared {
 
 impl Shared {
     fn awaited(&self) -> Option<Awaited> {
-        self.awaited.lock().unwrap_or_else(|e| e.into_inner()).clone()
+        self.awaited
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone()
     }
 
     fn set_awaited(&self, a: Option<Awaited>) {

@@ -88,9 +88,17 @@ fn item_html(item: &Item, errors: Option<&AnswerErrors>, form: Option<&FormAnswe
     let _ = write!(
         h,
         "<fieldset id=\"item-{name}\" data-item=\"{name}\"{}><legend>{}{}</legend>",
-        if item_errors.is_empty() { "" } else { " class=\"invalid\"" },
+        if item_errors.is_empty() {
+            ""
+        } else {
+            " class=\"invalid\""
+        },
         esc(&item.prompt),
-        if item.required { "" } else { " <small>(optional)</small>" }
+        if item.required {
+            ""
+        } else {
+            " <small>(optional)</small>"
+        }
     );
     match &item.kind {
         ItemKind::Likert { points, anchors } => {
@@ -130,7 +138,10 @@ fn item_html(item: &Item, errors: Option<&AnswerErrors>, form: Option<&FormAnswe
                 );
             }
             if *other {
-                let text = submitted(form, &other_field).first().cloned().unwrap_or_default();
+                let text = submitted(form, &other_field)
+                    .first()
+                    .cloned()
+                    .unwrap_or_default();
                 let _ = write!(
                     h,
                     "<label><input type=\"checkbox\" name=\"{name}\" value=\"{OTHERS}\"{}>Others:</label> \
@@ -288,7 +299,10 @@ mod tests {
 
     #[test]
     fn text_is_escaped() {
-        assert_eq!(esc(r#"<a href="x">&'"#), "&lt;a href=&quot;x&quot;&gt;&amp;&#39;");
+        assert_eq!(
+            esc(r#"<a href="x">&'"#),
+            "&lt;a href=&quot;x&quot;&gt;&amp;&#39;"
+        );
     }
 
     #[test]
@@ -305,9 +319,17 @@ mod tests {
             history: SessionHistory::default(),
         });
         let html = participant("k", &state, Some(&errors), Some(&form));
-        assert!(html.contains(&format!("name=\"{first}\" value=\"4\" checked")), "the valid answer is kept");
-        assert!(html.contains(&format!("id=\"item-{second}\" data-item=\"{second}\" class=\"invalid\"")));
+        assert!(
+            html.contains(&format!("name=\"{first}\" value=\"4\" checked")),
+            "the valid answer is kept"
+        );
+        assert!(html.contains(&format!(
+            "id=\"item-{second}\" data-item=\"{second}\" class=\"invalid\""
+        )));
         assert!(html.contains("not on the 5-point scale"));
-        assert!(!html.contains(" required"), "the server, not the browser, judges answers");
+        assert!(
+            !html.contains(" required"),
+            "the server, not the browser, judges answers"
+        );
     }
 }
