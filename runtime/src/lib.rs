@@ -21,6 +21,7 @@ pub mod game_loop;
 pub mod play;
 pub mod recorder;
 pub mod rescore;
+pub mod session_cmd;
 pub mod robot;
 pub mod simulate;
 pub mod study_player;

@@ -126,6 +126,16 @@ enum Command {
         /// The session's seed (default: derived from participant and protocol).
         #[arg(long)]
         seed: Option<u64>,
+        /// Where the participant's page and the experimenter's console listen (default:
+        /// 127.0.0.1:8080 with a participant, any free loopback port with --synthetic).
+        #[arg(long)]
+        web: Option<std::net::SocketAddr>,
+        /// The tracker's service, `fencing/tracker/<name>` (a real participant's games).
+        #[arg(long, default_value = fencing_tracking::DEFAULT_TRACKER_SERVICE)]
+        tracker_service: String,
+        /// Where the score cues go in a real participant's games: none, wav:PATH, or device.
+        #[arg(long, default_value = "none")]
+        audio: String,
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
@@ -275,8 +285,8 @@ fn run(cli: Cli) -> Result<(), String> {
             println!("{}", serde_json::to_string_pretty(&figures).map_err(|e| e.to_string())?);
             Ok(())
         }
-        Command::Session { protocol, participant, synthetic, db, seed, json } => {
-            use fencing_study::{participant::ParticipantId, protocol::Protocol, session, store::Store};
+        Command::Session { protocol, participant, synthetic, db, seed, web, tracker_service, audio, json } => {
+            use fencing_study::{participant::ParticipantId, protocol::Protocol};
             let library = fencing_policies::Library::shipped();
             let known = library.names(fencing_policies::Role::Defender);
             let protocol = match protocol {
@@ -284,17 +294,9 @@ fn run(cli: Cli) -> Result<(), String> {
                 None => Protocol::parse(DEMO_PROTOCOL, std::path::Path::new("study/protocols/demo.toml"), &known).map_err(|e| e.to_string())?,
             };
             let participant = ParticipantId::parse(&participant).map_err(|e| e.to_string())?;
-            if !synthetic {
-                return Err("a session with a real participant needs the questionnaire page and the tracker bridge, which are not built yet; use --synthetic".into());
-            }
-            if let Some(dir) = db.parent().filter(|d| !d.as_os_str().is_empty()) {
-                std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
-            }
-            let mut store = Store::open(&db).map_err(|e| e.to_string())?;
-            let settings = fencing_runtime::game_loop::setup::SimulationSettings::new(fencing_game::Arena::default(), fencing_game::Rules::default());
-            let mut player = fencing_runtime::study_player::SimulatedGamePlayer::new(library, settings);
-            let options = session::SessionOptions::synthetic(&protocol, &participant, seed, session::ScriptedCommands::autostart());
-            let report = session::run_session(&protocol, &participant, &mut store, &mut player, options).map_err(|e| e.to_string())?;
+            let web = web.unwrap_or_else(|| if synthetic { ([127, 0, 0, 1], 0).into() } else { ([127, 0, 0, 1], 8080).into() });
+            let request = fencing_runtime::session_cmd::SessionRequest { protocol, participant, synthetic, db, seed, web, tracker_service, audio };
+            let report = fencing_runtime::session_cmd::run(&request)?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?);
             } else {

@@ -4,26 +4,99 @@
 //! In testing mode the games are simulated (simulated clock, a synthetic player behind the
 //! simulated tracker). A synthetic player is kept from game to game of a session, so that it
 //! tires and learns across the session as a person would; a new strategy starts fresh.
+//!
+//! With a real participant ([`TrackedGamePlayer`]) the games are played in real time against
+//! the tracker's iceoryx2 service (the tracker bridge, or `fencing tracker` in rehearsal), the
+//! cues go to the chosen sink, and the robot is the simulated arm until a hardware driver is
+//! wired in.
+//!
+//! Both write every tick's figures to the session's live gauges (atomic stores, nothing that
+//! allocates or waits), which the experimenter's console shows.
 
 use std::collections::HashMap;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 use fencing_policies::{Library, LibraryError, Policy, Role};
-use fencing_study::session::{GameError, GamePlayer, GameRequest, Lateness, PlayedGame, PERSON};
+use fencing_study::session::{GameError, GamePlayer, GameRequest, Lateness, PlayedGame, SessionLive, PERSON};
+use fencing_tracking::{BatFilter, BatFilterConfig, TrackerMount, TrackerSubscriber};
+use glamx::{DPose3, DQuat, DVec3};
 
+use crate::controller::{ArmConfig, ArmMode, DefenderArm};
 use crate::game_loop::setup::{simulated_game, SimulationSettings, SIMULATION_START_NS};
-use crate::game_loop::{play, BufferSink, SimulatedClock};
+use crate::game_loop::{play, BufferSink, Game, GameSummary, PersonSide, RealClock, SimulatedClock, TickRecord, TickSink, TrackedPerson};
+
+/// Passes records on and writes the live gauges.
+struct LiveSink<'a> {
+    inner: &'a mut BufferSink,
+    live: Option<&'a SessionLive>,
+    late_ns: u64,
+}
+
+impl TickSink for LiveSink<'_> {
+    fn accept(&mut self, r: &TickRecord) {
+        self.inner.accept(r);
+        if let Some(live) = self.live {
+            let holding = matches!(r.arm_mode, ArmMode::Hold(_));
+            live.gauges.tick(r.frame.tick, r.frame.score, r.paused, r.lateness_ns, r.lateness_ns > self.late_ns, r.compute_ns, holding);
+        }
+    }
+}
+
+/// Play `game` to its end with `clock`, gauges written; the records.
+fn play_recorded<H: crate::robot::ArmHardware>(game: &mut Game<H>, clock: &mut dyn crate::game_loop::Clock, live: Option<&SessionLive>, rules: &fencing_game::Rules, max_paused_s: f64, late_tick_s: f64) -> (GameSummary, BufferSink) {
+    let round = rules.round_ticks as usize;
+    let max_paused = (max_paused_s / rules.tick_s).ceil() as usize;
+    let mut buffer = BufferSink::with_capacity(round + max_paused + 16);
+    if let Some(l) = live {
+        l.gauges.begin_game(rules.round_ticks);
+    }
+    let summary = {
+        let mut sink = LiveSink { inner: &mut buffer, live, late_ns: (late_tick_s * 1e9) as u64 };
+        play(game, clock, &mut sink)
+    };
+    if let Some(l) = live {
+        l.gauges.end_game();
+    }
+    (summary, buffer)
+}
+
+/// What the study keeps of a played game.
+fn played_game(summary: GameSummary, records: &BufferSink, tick_s: f64) -> PlayedGame {
+    let lateness_s: Vec<f64> = records.records.iter().map(|r| r.lateness_ns as f64 * 1e-9).collect();
+    PlayedGame {
+        frames: records.records.iter().filter(|r| !r.paused).map(|r| r.frame).collect(),
+        summary: summary.score,
+        tick_s,
+        ground_truth_agreement: summary.truth_agreement.unwrap_or(f64::NAN),
+        safety_interventions: u32::try_from(summary.interventions.total()).unwrap_or(u32::MAX),
+        lateness: Lateness {
+            late_ticks: summary.late_ticks,
+            max_lateness_s: lateness_s.iter().cloned().fold(0.0, f64::max),
+            mean_lateness_s: lateness_s.iter().sum::<f64>() / lateness_s.len().max(1) as f64,
+        },
+        abort_reason: summary.aborted,
+    }
+}
 
 /// Plays the session's games in simulation.
 pub struct SimulatedGamePlayer {
     library: Library,
     settings: SimulationSettings,
     attackers: HashMap<String, Box<dyn Policy>>,
+    live: Option<Arc<SessionLive>>,
 }
 
 impl SimulatedGamePlayer {
     /// A player with the given library and settings (the speed scale is the request's).
     pub fn new(library: Library, settings: SimulationSettings) -> Self {
-        Self { library, settings, attackers: HashMap::new() }
+        Self { library, settings, attackers: HashMap::new(), live: None }
+    }
+
+    /// Write each tick's figures to the session's live gauges.
+    pub fn with_live(mut self, live: Arc<SessionLive>) -> Self {
+        self.live = Some(live);
+        self
     }
 }
 
@@ -60,29 +133,77 @@ impl GamePlayer for SimulatedGamePlayer {
         let mut settings = self.settings;
         settings.speed_scale = request.speed_scale;
         let mut game = simulated_game(&settings, defender, attacker, request.seed).map_err(|e| GameError::Failed(e.to_string()))?;
-        let round = settings.rules.round_ticks as usize;
-        let max_paused = (settings.pacing.max_paused_s / settings.rules.tick_s).ceil() as usize;
-        let mut sink = BufferSink::with_capacity(round + max_paused + 16);
         let mut clock = SimulatedClock::starting_at(SIMULATION_START_NS);
-        play(&mut game, &mut clock, &mut sink);
-        let (summary, _defender, attacker) = game.finish();
+        let (summary, records) = play_recorded(&mut game, &mut clock, self.live.as_deref(), &settings.rules, settings.pacing.max_paused_s, settings.pacing.late_tick_s);
+        let (_, _defender, attacker) = game.finish();
         if let Some(a) = attacker {
             self.attackers.insert(request.attacker.clone(), a);
         }
-        let lateness_s: Vec<f64> = sink.records.iter().map(|r| r.lateness_ns as f64 * 1e-9).collect();
-        let late_ticks = summary.late_ticks;
-        Ok(PlayedGame {
-            frames: sink.records.iter().filter(|r| !r.paused).map(|r| r.frame).collect(),
-            summary: summary.score,
-            tick_s: settings.rules.tick_s,
-            ground_truth_agreement: summary.truth_agreement.unwrap_or(f64::NAN),
-            safety_interventions: u32::try_from(summary.interventions.total()).unwrap_or(u32::MAX),
-            lateness: Lateness {
-                late_ticks,
-                max_lateness_s: lateness_s.iter().cloned().fold(0.0, f64::max),
-                mean_lateness_s: lateness_s.iter().sum::<f64>() / lateness_s.len().max(1) as f64,
-            },
-            abort_reason: summary.aborted,
-        })
+        Ok(played_game(summary, &records, settings.rules.tick_s))
+    }
+}
+
+/// Plays a real participant's games in real time against the tracker's service.
+pub struct TrackedGamePlayer {
+    library: Library,
+    settings: SimulationSettings,
+    service: String,
+    wait_for_tracker_s: f64,
+    audio: fencing_audio::SinkSpec,
+    live: Option<Arc<SessionLive>>,
+}
+
+impl TrackedGamePlayer {
+    /// Games against the tracker on `service`, waiting up to `wait_for_tracker_s` for its first
+    /// sample before each game, cues to `audio`.
+    pub fn new(library: Library, settings: SimulationSettings, service: String, wait_for_tracker_s: f64, audio: fencing_audio::SinkSpec) -> Self {
+        Self { library, settings, service, wait_for_tracker_s, audio, live: None }
+    }
+
+    /// Write each tick's figures to the session's live gauges.
+    pub fn with_live(mut self, live: Arc<SessionLive>) -> Self {
+        self.live = Some(live);
+        self
+    }
+}
+
+impl GamePlayer for TrackedGamePlayer {
+    fn play(&mut self, request: &GameRequest) -> Result<PlayedGame, GameError> {
+        if request.attacker != PERSON {
+            return Err(GameError::Failed(format!("this session plays against a person on the tracker; attacker `{}` is a synthetic player (use --synthetic)", request.attacker)));
+        }
+        if !(request.speed_scale.is_finite() && request.speed_scale > 0.0 && request.speed_scale <= 1.0) {
+            return Err(GameError::Failed(format!("speed scale {} is not in (0, 1]", request.speed_scale)));
+        }
+        let settings = self.settings;
+        let mut defender = self
+            .library
+            .instantiate(&request.policy, Role::Defender, &settings.arena, settings.rules.tick_s as f32)
+            .map_err(|e| library_error(e, &request.policy, Role::Defender))?;
+        defender.reset(request.seed);
+        let mut subscriber = TrackerSubscriber::open(&self.service).map_err(|e| GameError::Failed(e.to_string()))?;
+        // The tracker puck sits 4 cm forward of and 25 cm below the bat's grip end.
+        let mount = TrackerMount::from_bat_config(&settings.arena.attacker_bat, DPose3::from_parts(DVec3::new(0.04, 0.0, -0.25), DQuat::IDENTITY));
+        let mut filter = BatFilter::new(BatFilterConfig { mount, ..settings.filter });
+        // Start only once the tracker is seen, so that a game does not begin in a hold.
+        let waited = Instant::now();
+        loop {
+            if matches!(subscriber.drain(|s| { filter.update(&s); }), Ok(k) if k > 0) {
+                break;
+            }
+            if waited.elapsed().as_secs_f64() > self.wait_for_tracker_s {
+                return Err(GameError::Failed(format!("no tracker sample on `{}` within {} s", self.service, self.wait_for_tracker_s)));
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        let mut arm = DefenderArm::simulated_with(&settings.arena, ArmConfig::default()).map_err(|e| GameError::Failed(e.to_string()))?;
+        arm.set_speed_scale(request.speed_scale);
+        let person = PersonSide::Tracked(Box::new(TrackedPerson::new(subscriber, filter)));
+        let (cues, cue_output) = fencing_audio::open(&fencing_audio::CueConfig::default(), &self.audio).map_err(|e| GameError::Failed(e.to_string()))?;
+        let mut game = Game::new(settings.arena, settings.rules, settings.pacing, arm, defender, person, request.seed).with_cues(cues);
+        let (summary, records) = play_recorded(&mut game, &mut RealClock, self.live.as_deref(), &settings.rules, settings.pacing.max_paused_s, settings.pacing.late_tick_s);
+        drop(game); // closes the cue queue, so that the sink can finish
+        cue_output.finish().map_err(|e| GameError::Failed(format!("cue sink: {e}")))?;
+        Ok(played_game(summary, &records, settings.rules.tick_s))
     }
 }

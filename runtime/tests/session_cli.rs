@@ -18,6 +18,7 @@ fn a_synthetic_session_is_stored_reported_and_exported() {
     assert!(stdout.contains("Completed") && stdout.contains("6 games completed"), "{stdout}");
     assert!(stdout.contains(db.to_str().unwrap()), "it says where the data is: {stdout}");
     assert!(stderr.contains("report.html"), "it says where the report is: {stderr}");
+    assert!(stderr.contains("questionnaires answered over HTTP"), "the synthetic participant answers through the page's API: {stderr}");
     assert!(dir.path().join("data/report/report.html").exists());
 
     let (ok, _, stderr) = fencing(&["session", "--synthetic", "--db", db.to_str().unwrap()]);
@@ -33,13 +34,68 @@ fn a_synthetic_session_is_stored_reported_and_exported() {
 }
 
 #[test]
-fn a_real_participant_session_says_what_is_missing() {
+fn a_participant_id_that_is_not_pseudonymous_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let db = dir.path().join("f.sqlite");
-    let (ok, _, stderr) = fencing(&["session", "--db", db.to_str().unwrap()]);
-    assert!(!ok);
-    assert!(stderr.contains("--synthetic"), "{stderr}");
     let (ok, _, stderr) = fencing(&["session", "--synthetic", "--participant", "jane.doe@example.org", "--db", db.to_str().unwrap()]);
     assert!(!ok, "a participant id that looks like a name or e-mail is refused");
     assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+/// A real participant's session serves the console, waits for the experimenter, and ends when
+/// the experimenter aborts it from the console (no tracker is running, so no game is played).
+#[test]
+fn a_real_participant_session_is_steered_from_the_console() {
+    use std::io::BufRead;
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("f.sqlite");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fencing"))
+        .args(["session", "--participant", "P042", "--web", "127.0.0.1:0", "--tracker-service", "fencing/tracker/nobody-here", "--db", db.to_str().unwrap(), "--json"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stderr = std::io::BufReader::new(child.stderr.take().unwrap());
+    let mut console = None;
+    let mut token = None;
+    let mut lines = stderr.lines();
+    for line in lines.by_ref() {
+        let line = line.unwrap();
+        if let Some(url) = line.strip_prefix("experimenter's console: ") {
+            console = Some(url.to_owned());
+        }
+        if let Some(t) = line.strip_prefix("console token: ") {
+            token = Some(t.to_owned());
+            break;
+        }
+    }
+    let (console, token) = (console.expect("console address printed"), token.expect("token printed"));
+    let base = console.split("/console").next().unwrap().to_owned();
+    let agent: ureq::Agent = ureq::Agent::config_builder().http_status_as_error(false).build().into();
+    // The console is up before the session is opened: "opening", then waiting for Start.
+    let started = std::time::Instant::now();
+    let state = loop {
+        let state: serde_json::Value = agent.get(&format!("{base}/console/api/state?token={token}")).call().unwrap().body_mut().read_json().unwrap();
+        if state["session"]["state"] != "opening" || started.elapsed().as_secs() > 30 {
+            break state;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    assert_eq!(state["session"]["state"], "waiting_for_start", "{state}");
+    assert_eq!(state["session"]["participant"], "P042");
+    let status = agent
+        .post(&format!("{base}/console/api/command?token={token}"))
+        .send_json(serde_json::json!({"command": "abort", "reason": "rehearsal over"}))
+        .unwrap()
+        .status();
+    assert_eq!(status.as_u16(), 202);
+    let out = child.wait_with_output().unwrap();
+    let rest: Vec<String> = lines.map_while(Result::ok).collect();
+    assert!(out.status.success(), "{rest:?}");
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["status"]["status"], "aborted", "{report}");
+    assert_eq!(report["status"]["reason"], "rehearsal over");
+    let conn = rusqlite::Connection::open(&db).unwrap();
+    let (source, testing): (String, bool) = conn.query_row("SELECT heart_rate_source, testing_mode FROM sessions", [], |r| Ok((r.get(0)?, r.get(1)?))).unwrap();
+    assert_eq!((source.as_str(), testing), ("none", false));
 }
