@@ -274,6 +274,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 "audio": fencing_audio::bench::audio_bench(),
                 "report": fencing_study::report::report_bench(),
                 "mujoco": fencing_runtime::bench_game::mujoco_bench(5000),
+                "recorder": fencing_runtime::recorder::recorder_bench(),
             });
             // The side-by-side ratio of physics step times (target: rapier within 3× of MuJoCo).
             if let (Some(r), Some(m)) = (figures["robot"]["robot"]["physics_substep"]["median_us"].as_f64(), figures["mujoco"]["step_median_us"].as_f64()) {

@@ -592,3 +592,52 @@ fn intervention_name(k: Intervention) -> String {
     }
 }
 
+
+// ---------------------------------------------------------------------------------------------
+// The bench figure.
+
+/// `fencing bench`'s `recorder` figure: how many records per second the recorder thread
+/// sustains. One simulated game (heuristic vs stab, the default arena and rules) is played
+/// into a buffer, then its records are handed to a recorder at once (a queue of the whole
+/// game, so that nothing drops) writing to a temporary file; the rate is records written over
+/// the thread's busy time (logging and finishing the file). 100 Hz needs 100 records/s.
+pub fn recorder_bench() -> serde_json::Value {
+    use crate::game_loop::setup::{policies, simulated_game, SimulationSettings, SIMULATION_START_NS};
+    use crate::game_loop::{play, BufferSink, SimulatedClock};
+    use serde_json::json;
+
+    let settings = SimulationSettings::new(Arena::default(), Rules::default());
+    let bound = crate::simulate::game_ticks_bound(&settings);
+    let game = policies(&fencing_policies::Library::shipped(), &settings, "heuristic", "stab").and_then(|(d, a)| simulated_game(&settings, d, a, 1));
+    let mut game = match game {
+        Ok(g) => g,
+        Err(e) => return json!({ "error": e.to_string() }),
+    };
+    let mut buffer = BufferSink::with_capacity(bound);
+    play(&mut game, &mut SimulatedClock::starting_at(SIMULATION_START_NS), &mut buffer);
+    let path = std::env::temp_dir().join(format!("fencing-recorder-bench-{}.rrd", std::process::id()));
+    let config = RecorderConfig { path: path.clone(), name: "bench".into(), arena: settings.arena, rules: settings.rules, queue_capacity: bound };
+    let mut recorder = match Recorder::start(config) {
+        Ok(r) => r,
+        Err(e) => return json!({ "error": e.to_string() }),
+    };
+    let wall = Instant::now();
+    for r in &buffer.records {
+        recorder.accept(r);
+    }
+    let report = recorder.finish();
+    let wall_s = wall.elapsed().as_secs_f64();
+    let bytes = std::fs::metadata(&path).map(|m| m.len()).ok();
+    let _ = std::fs::remove_file(&path);
+    json!({
+        "records": report.written,
+        "dropped": report.dropped,
+        "error": report.error,
+        "busy_s": report.busy_s,
+        "records_per_s": report.written as f64 / report.busy_s.max(1e-9),
+        "wall_records_per_s": report.written as f64 / wall_s.max(1e-9),
+        "rrd_bytes": bytes,
+        "bytes_per_record": bytes.map(|b| b as f64 / report.written.max(1) as f64),
+        "rerun": RERUN_VERSION,
+    })
+}

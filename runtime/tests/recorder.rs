@@ -243,3 +243,14 @@ fn fencing_simulate_writes_one_recording_per_game_and_counts_in_its_summary() {
     let e = String::from_utf8_lossy(&out.stderr);
     assert!(e.contains(target.to_str().unwrap()), "{e}");
 }
+
+#[test]
+fn the_bench_figure_records_a_whole_game() {
+    let v = fencing_runtime::recorder::recorder_bench();
+    eprintln!("{v}");
+    assert!(v["error"].is_null(), "{v}");
+    assert_eq!(v["dropped"], 0);
+    assert!(v["records"].as_u64().unwrap() >= 2000, "a whole round: {v}");
+    assert!(v["rrd_bytes"].as_u64().unwrap() > 0);
+    assert!(v["records_per_s"].as_f64().unwrap().is_finite());
+}
