@@ -254,3 +254,43 @@ fn the_bench_figure_records_a_whole_game() {
     assert!(v["rrd_bytes"].as_u64().unwrap() > 0);
     assert!(v["records_per_s"].as_f64().unwrap().is_finite());
 }
+
+#[test]
+fn fencing_play_records_the_realtime_game_against_a_tracker_process() {
+    let dir = tempfile::tempdir().unwrap();
+    let service = format!("fencing/tracker/rrd-test-{}", std::process::id());
+    let mut tracker = std::process::Command::new(env!("CARGO_BIN_EXE_fencing"))
+        .args(["tracker", "--duration", "30", "--service", &service, "--seed", "2"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let play = |rrd: &Path| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_fencing")).args(["play", "--duration", "3", "--service", &service, "--rrd", rrd.to_str().unwrap()]).output().unwrap()
+    };
+    // A file that cannot be created: refused before the game, by name.
+    let bad = dir.path().join("missing").join("play.rrd");
+    let refused = play(&bad);
+    let path = dir.path().join("play.rrd");
+    let out = play(&path);
+    let _ = tracker.kill();
+    let _ = tracker.wait();
+    assert!(!refused.status.success());
+    let e = String::from_utf8_lossy(&refused.stderr);
+    assert!(e.contains(bad.to_str().unwrap()) && e.contains("cannot create"), "{e}");
+
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let r = &v["recording"];
+    let ticks = v["ticks"].as_u64().unwrap();
+    assert!(ticks >= 300, "{v}");
+    assert_eq!(r["dropped"], 0, "nothing dropped at 100 Hz: {r}");
+    assert_eq!(r["received"].as_u64(), Some(ticks));
+    assert_eq!(r["written"].as_u64(), Some(ticks));
+    assert!(r["error"].is_null());
+    let c = read_rrd(&path);
+    assert_eq!(c.rows["timing/lateness_ms"] as u64, ticks);
+    assert_eq!(c.rows["world/person/bat"] as u64, ticks);
+    assert!(!c.rows.contains_key("world/person/bat_true"), "no truth in a tracked game");
+    assert_eq!(c.scalars["score/total"].last().unwrap().1, v["game"]["score"]["total"].as_f64().unwrap());
+}
