@@ -16,6 +16,22 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Publish simulated heart-rate notifications (0x2A37 bytes) on an iceoryx2 service, as a
+    /// sensor bridge would (rehearsals, tests).
+    HeartRate {
+        /// The service, `fencing/heart_rate/<name>`.
+        #[arg(long, default_value = fencing_tracking::DEFAULT_HEART_RATE_SERVICE)]
+        service: String,
+        /// Seed of the simulated participant.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Notifications per second (a strap sends about 1).
+        #[arg(long, default_value_t = 1.0)]
+        rate_hz: f64,
+        /// Seconds of sensor time to publish (default: until SIGINT / SIGTERM).
+        #[arg(long)]
+        duration: Option<f64>,
+    },
     /// Publish a simulated tracker stream (a synthetic player's bat) on an iceoryx2 service.
     Tracker {
         /// The synthetic player's strategy (stab, slash, feint, evasive, idle, random).
@@ -136,6 +152,10 @@ enum Command {
         /// Where the score cues go in a real participant's games: none, wav:PATH, or device.
         #[arg(long, default_value = "none")]
         audio: String,
+        /// A real participant's heart rate: the sensor bridge's service, `fencing/heart_rate/<name>`
+        /// (default: no sensor).
+        #[arg(long)]
+        heart_rate_service: Option<String>,
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
@@ -286,7 +306,7 @@ fn run(cli: Cli) -> Result<(), String> {
             println!("{}", serde_json::to_string_pretty(&figures).map_err(|e| e.to_string())?);
             Ok(())
         }
-        Command::Session { protocol, participant, synthetic, db, seed, web, tracker_service, audio, json } => {
+        Command::Session { protocol, participant, synthetic, db, seed, web, tracker_service, audio, heart_rate_service, json } => {
             use fencing_study::{participant::ParticipantId, protocol::Protocol};
             let library = fencing_policies::Library::shipped();
             let known = library.names(fencing_policies::Role::Defender);
@@ -296,7 +316,7 @@ fn run(cli: Cli) -> Result<(), String> {
             };
             let participant = ParticipantId::parse(&participant).map_err(|e| e.to_string())?;
             let web = web.unwrap_or_else(|| if synthetic { ([127, 0, 0, 1], 0).into() } else { ([127, 0, 0, 1], 8080).into() });
-            let request = fencing_runtime::session_cmd::SessionRequest { protocol, participant, synthetic, db, seed, web, tracker_service, audio };
+            let request = fencing_runtime::session_cmd::SessionRequest { protocol, participant, synthetic, db, seed, web, tracker_service, audio, heart_rate_service };
             let report = fencing_runtime::session_cmd::run(&request)?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?);
@@ -376,6 +396,11 @@ fn run(cli: Cli) -> Result<(), String> {
                     println!("{}: {} records written, {} dropped", r.path.display(), r.written, r.dropped);
                 }
             }
+            Ok(())
+        }
+        Command::HeartRate { service, seed, rate_hz, duration } => {
+            let report = fencing_runtime::heart_rate_topic::publish_simulated(&service, seed, rate_hz, duration)?;
+            eprintln!("{service}: {} notifications sent, {} without skin contact", report.sent, report.without_contact);
             Ok(())
         }
         Command::Tracker { strategy, seed, duration, rate_hz, service, record, simulated_clock, stamp_at_send } => {

@@ -59,6 +59,13 @@ fn quantiles(mut ns: Vec<u64>) -> Quantiles {
 pub struct PlayReport {
     /// The game.
     pub game: GameSummary,
+    /// The loop thread's scheduling.
+    pub realtime: crate::realtime::RealtimeSetup,
+    /// The peer side by side: a thread that only sleeps to the same deadlines (the platform's
+    /// own lateness, the floor under the loop's).
+    pub timer_probe: Option<crate::realtime::ProbeReport>,
+    /// Ticks of the loop that started more than 5 ms late.
+    pub ticks_over_5ms: usize,
     /// Ticks run.
     pub ticks: usize,
     /// How late ticks started after their deadlines.
@@ -136,12 +143,17 @@ pub fn play_realtime(request: &PlayRequest) -> Result<PlayReport, String> {
         }
         None => None,
     };
+    // Only this thread is raised, after the recorder's and the cue feeder's threads exist.
+    let realtime = crate::realtime::raise_this_thread(crate::realtime::LOOP_PRIORITY);
+    let tick_ns = (rules.tick_s * 1e9) as u64;
+    let probe = crate::realtime::TimerProbe::start(tick_ns, rules.round_ticks as usize + max_paused + 16).map_err(|e| format!("cannot start the timer probe: {e}"))?;
     let summary = match recorder.as_mut() {
         Some(r) => play(&mut game, &mut RealClock, &mut FanOut { first: &mut sink, second: r as &mut dyn TickSink }),
         None => play(&mut game, &mut RealClock, &mut sink),
     };
+    crate::realtime::lower_this_thread();
+    let timer_probe = probe.finish();
     let recording = recorder.map(Recorder::finish);
-    let tick_ns = (rules.tick_s * 1e9) as u64;
     let lateness: Vec<u64> = sink.records.iter().map(|r| r.lateness_ns).collect();
     let missed = lateness.iter().filter(|&&l| l > tick_ns).count();
     let cue_stats = game.cue_stats();
@@ -150,6 +162,9 @@ pub fn play_realtime(request: &PlayRequest) -> Result<PlayReport, String> {
         PersonSide::Simulated(_) => Default::default(),
     };
     Ok(PlayReport {
+        realtime,
+        timer_probe,
+        ticks_over_5ms: lateness.iter().filter(|&&l| l > 5_000_000).count(),
         ticks: sink.records.len(),
         lateness: quantiles(lateness),
         compute: quantiles(sink.records.iter().map(|r| r.compute_ns).collect()),

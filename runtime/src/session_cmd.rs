@@ -6,8 +6,8 @@
 //!   session starts by itself. A whole session takes seconds.
 //! - A real participant: games in real time against the tracker's service, answers on the
 //!   participant's page (a tablet), the experimenter starts and steers the session on the
-//!   console with the token printed at start. Heart rate: none unless a sensor source is built
-//!   in (the BLE source is not part of the default build).
+//!   console with the token printed at start. Heart rate: from a sensor bridge's iceoryx2
+//!   service (`--heart-rate-service`; `fencing heart-rate` publishes a simulated one), or none.
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
@@ -44,6 +44,8 @@ pub struct SessionRequest {
     pub tracker_service: String,
     /// Where the cues go (a real participant): `none`, `wav:PATH`, `device`.
     pub audio: String,
+    /// The heart-rate sensor bridge's service (a real participant); `None`: no sensor.
+    pub heart_rate_service: Option<String>,
 }
 
 /// How long the synthetic participant waits for a questionnaire before it gives up: longer than
@@ -94,11 +96,16 @@ pub fn run(request: &SessionRequest) -> Result<SessionReport, String> {
         Ok(report)
     } else {
         let audio: fencing_audio::SinkSpec = request.audio.parse().map_err(|e: fencing_audio::AudioError| format!("--audio {}: {e}", request.audio))?;
-        let mut options = SessionOptions::person(Box::new(NoSensor), Box::new(session::ScriptedCommands::autostart()));
+        let heart_rate: Box<dyn fencing_study::heart_rate::HeartRateSource> = match &request.heart_rate_service {
+            Some(service) => Box::new(crate::heart_rate_topic::TopicHeartRate::open(service).map_err(|e| e.to_string())?),
+            None => Box::new(NoSensor),
+        };
+        let hr_name = heart_rate.name().to_owned();
+        let mut options = SessionOptions::person(heart_rate, Box::new(session::ScriptedCommands::autostart()));
         opening(&options.live);
         let (console, respondent, commands) = WebConsole::start(request.web, options.live.clone(), Box::new(session::Person), false).map_err(|e| e.to_string())?;
         announce(&console);
-        eprintln!("waiting for Start on the console; heart rate: none (no sensor source built in)");
+        eprintln!("waiting for Start on the console; heart rate: {hr_name}");
         options.respondent = Box::new(respondent);
         options.commands = Box::new(commands);
         let mut player = TrackedGamePlayer::new(library, settings, request.tracker_service.clone(), 30.0, audio).with_live(options.live.clone());

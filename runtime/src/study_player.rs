@@ -201,7 +201,12 @@ impl GamePlayer for TrackedGamePlayer {
         let person = PersonSide::Tracked(Box::new(TrackedPerson::new(subscriber, filter)));
         let (cues, cue_output) = fencing_audio::open(&fencing_audio::CueConfig::default(), &self.audio).map_err(|e| GameError::Failed(e.to_string()))?;
         let mut game = Game::new(settings.arena, settings.rules, settings.pacing, arm, defender, person, request.seed).with_cues(cues);
+        let realtime = crate::realtime::raise_this_thread(crate::realtime::LOOP_PRIORITY);
+        if let Some(why) = &realtime.refused {
+            eprintln!("the game loop runs without realtime scheduling ({why}): expect late ticks");
+        }
         let (summary, records) = play_recorded(&mut game, &mut RealClock, self.live.as_deref(), &settings.rules, settings.pacing.max_paused_s, settings.pacing.late_tick_s);
+        crate::realtime::lower_this_thread();
         drop(game); // closes the cue queue, so that the sink can finish
         cue_output.finish().map_err(|e| GameError::Failed(format!("cue sink: {e}")))?;
         Ok(played_game(summary, &records, settings.rules.tick_s))

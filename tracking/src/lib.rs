@@ -20,6 +20,7 @@
 
 pub mod clock;
 pub mod filter;
+pub mod heart_rate;
 pub mod kalman;
 pub mod mount;
 pub mod sample;
@@ -36,7 +37,8 @@ pub use mount::TrackerMount;
 pub use sample::{TrackerSample, TrackingValidity};
 pub use simulated::{BatTrajectory, SimulatedTracker, SimulatedTrackerConfig, SimulatedTrackerError};
 pub use smoother::{smooth_samples, SmoothedBatPoint};
+pub use heart_rate::{HeartRateNotification, HeartRatePublisher, HeartRateSubscriber, DEFAULT_HEART_RATE_SERVICE};
 pub use topics::{
-    cleanup_dead_nodes, CleanupReport, StreamCounters, TopicError, TrackerPublisher, TrackerSubscriber,
-    DEFAULT_TRACKER_SERVICE,
+    cleanup_dead_nodes, CleanupReport, StreamCounters, TopicError, TopicPayload, TopicPublisher, TopicSubscriber,
+    TrackerPublisher, TrackerSubscriber, DEFAULT_TRACKER_SERVICE,
 };

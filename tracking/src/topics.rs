@@ -1,4 +1,6 @@
-//! The iceoryx2 services that carry tracker samples: `fencing/tracker/<name>`.
+//! The iceoryx2 services that carry tracker samples (`fencing/tracker/<name>`) and heart-rate
+//! notifications (`fencing/heart_rate/<name>`): one generic publish-subscribe topic
+//! ([`TopicPublisher`], [`TopicSubscriber`]) over a [`TopicPayload`].
 //!
 //! One service per tracker, publish-subscribe, payload [`TrackerSample`] (80 bytes, sent as it
 //! is: zero-copy, the subscriber reads the publisher's shared memory). The same code works in
@@ -66,39 +68,73 @@ const CLEANUP_WAIT: Duration = Duration::from_millis(200);
 
 type Ipc = ipc::Service;
 
-/// A tracker service's port factory.
-type TrackerService = PortFactory<Ipc, TrackerSample, ()>;
+/// What a topic carries: plain `#[repr(C)]` data that iceoryx2 can share as it is, with a
+/// sequence number so that the subscriber counts loss and reordering.
+pub trait TopicPayload: ZeroCopySend + Copy + std::fmt::Debug + 'static {
+    /// Every service of this payload is named `PREFIX<name>`.
+    const PREFIX: &'static str;
+    /// The kind of service, in messages.
+    const KIND: &'static str;
+    /// Samples a subscriber's queue holds before the oldest is overwritten (part of the
+    /// service's definition: every process must agree on it).
+    const BUFFER: usize;
+    /// The node names of the two sides.
+    const NODES: (&'static str, &'static str);
+    /// The publisher's sequence number of this sample.
+    fn sequence(&self) -> u64;
+}
 
-/// What went wrong with a tracker service. Every variant names the service.
+impl TopicPayload for TrackerSample {
+    const PREFIX: &'static str = TRACKER_SERVICE_PREFIX;
+    const KIND: &'static str = "tracker";
+    const BUFFER: usize = SUBSCRIBER_BUFFER_SAMPLES;
+    const NODES: (&'static str, &'static str) = ("fencing-tracker-publisher", "fencing-tracker-subscriber");
+    fn sequence(&self) -> u64 {
+        self.sequence
+    }
+}
+
+/// A service's port factory.
+type TopicService<T> = PortFactory<Ipc, T, ()>;
+
+/// What went wrong with a service. Every variant names the kind of service and the service.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum TopicError {
     /// The name is not a valid tracker service name.
-    #[error("tracker service `{name}`: {reason}")]
+    #[error("{kind} service `{name}`: {reason}")]
     InvalidName {
+        /// `tracker`, `heart-rate`.
+        kind: &'static str,
         /// The name given.
         name: String,
         /// Why it is refused.
         reason: String,
     },
     /// The iceoryx2 node could not be created.
-    #[error("tracker service `{name}`: cannot create the iceoryx2 node: {reason}")]
+    #[error("{kind} service `{name}`: cannot create the iceoryx2 node: {reason}")]
     Node {
+        /// `tracker`, `heart-rate`.
+        kind: &'static str,
         /// The service.
         name: String,
         /// iceoryx2's error.
         reason: String,
     },
     /// The service could not be opened or created.
-    #[error("tracker service `{name}`: cannot open or create: {reason}")]
+    #[error("{kind} service `{name}`: cannot open or create: {reason}")]
     Service {
+        /// `tracker`, `heart-rate`.
+        kind: &'static str,
         /// The service.
         name: String,
         /// iceoryx2's error, with a hint where one helps.
         reason: String,
     },
     /// The publisher or subscriber port could not be created.
-    #[error("tracker service `{name}`: cannot create the {port}: {reason}")]
+    #[error("{kind} service `{name}`: cannot create the {port}: {reason}")]
     Port {
+        /// `tracker`, `heart-rate`.
+        kind: &'static str,
         /// The service.
         name: String,
         /// "publisher" or "subscriber".
@@ -107,16 +143,20 @@ pub enum TopicError {
         reason: String,
     },
     /// A sample could not be sent.
-    #[error("tracker service `{name}`: cannot send: {reason}")]
+    #[error("{kind} service `{name}`: cannot send: {reason}")]
     Send {
+        /// `tracker`, `heart-rate`.
+        kind: &'static str,
         /// The service.
         name: String,
         /// iceoryx2's error.
         reason: String,
     },
     /// A sample could not be received.
-    #[error("tracker service `{name}`: cannot receive: {reason}")]
+    #[error("{kind} service `{name}`: cannot receive: {reason}")]
     Receive {
+        /// `tracker`, `heart-rate`.
+        kind: &'static str,
         /// The service.
         name: String,
         /// iceoryx2's error.
@@ -127,9 +167,16 @@ pub enum TopicError {
 /// Check that `name` is a tracker service name: `fencing/tracker/` followed by at least one
 /// character, printable ASCII, at most 200 bytes (well within iceoryx2's limit).
 pub fn validate_service_name(name: &str) -> Result<(), TopicError> {
-    let refuse = |reason: &str| Err(TopicError::InvalidName { name: name.to_owned(), reason: reason.to_owned() });
-    if !name.starts_with(TRACKER_SERVICE_PREFIX) || name.len() == TRACKER_SERVICE_PREFIX.len() {
-        return refuse("must be `fencing/tracker/<name>`");
+    validate_name::<TrackerSample>(name)
+}
+
+/// Check that `name` is a service name of payload `T`: its prefix followed by at least one
+/// character, printable ASCII, at most 200 bytes.
+pub fn validate_name<T: TopicPayload>(name: &str) -> Result<(), TopicError> {
+    let kind = T::KIND;
+    let refuse = |reason: &str| Err(TopicError::InvalidName { kind, name: name.to_owned(), reason: reason.to_owned() });
+    if !name.starts_with(T::PREFIX) || name.len() == T::PREFIX.len() {
+        return refuse(&format!("must be `{}<name>`", T::PREFIX));
     }
     if name.len() > 200 {
         return refuse("longer than 200 bytes");
@@ -166,32 +213,32 @@ fn quiet_iceoryx2_log() {
 }
 
 /// The node and the service, shared by both sides.
-fn open_service(
+fn open_service<T: TopicPayload>(
     name: &str,
     node_name: &str,
     signals: SignalHandlingMode,
-) -> Result<(Node<Ipc>, TrackerService, CleanupReport), TopicError> {
-    validate_service_name(name)?;
+) -> Result<(Node<Ipc>, TopicService<T>, CleanupReport), TopicError> {
+    validate_name::<T>(name)?;
     quiet_iceoryx2_log();
     let service_name = ServiceName::new(name)
-        .map_err(|e| TopicError::InvalidName { name: name.to_owned(), reason: format!("{e:?}") })?;
+        .map_err(|e| TopicError::InvalidName { kind: T::KIND, name: name.to_owned(), reason: format!("{e:?}") })?;
     let cleanup = cleanup_dead_nodes();
     let node_name = NodeName::new(node_name)
-        .map_err(|e| TopicError::Node { name: name.to_owned(), reason: format!("{e:?}") })?;
+        .map_err(|e| TopicError::Node { kind: T::KIND, name: name.to_owned(), reason: format!("{e:?}") })?;
     let node = NodeBuilder::new()
         .name(&node_name)
         .signal_handling_mode(signals)
         .create::<Ipc>()
-        .map_err(|e| TopicError::Node { name: name.to_owned(), reason: e.to_string() })?;
+        .map_err(|e| TopicError::Node { kind: T::KIND, name: name.to_owned(), reason: e.to_string() })?;
     let started = Instant::now();
     loop {
         let result = node
             .service_builder(&service_name)
-            .publish_subscribe::<TrackerSample>()
+            .publish_subscribe::<T>()
             .max_publishers(MAX_PUBLISHERS)
             .max_subscribers(MAX_SUBSCRIBERS)
             .max_nodes(MAX_NODES)
-            .subscriber_max_buffer_size(SUBSCRIBER_BUFFER_SAMPLES)
+            .subscriber_max_buffer_size(T::BUFFER)
             .history_size(0)
             .enable_safe_overflow(true)
             .open_or_create();
@@ -212,39 +259,44 @@ fn open_service(
                 let hint = match e {
                     PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(
                         PublishSubscribeOpenError::IncompatibleTypes,
-                    ) => " (the service exists with another payload: a different TrackerSample version?)",
+                    ) => " (the service exists with another payload: a different sample version?)",
                     PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(
                         PublishSubscribeOpenError::HangsInCreation,
                     ) => " (a process died while creating it; remove its files under iceoryx2's root path)",
                     _ => "",
                 };
-                return Err(TopicError::Service { name: name.to_owned(), reason: format!("{e:?}{hint}") });
+                return Err(TopicError::Service { kind: T::KIND, name: name.to_owned(), reason: format!("{e:?}{hint}") });
             }
         }
     }
 }
 
-/// The tracker's side of a service: publishes samples, zero-copy.
+/// The tracker's side of a tracker service.
+pub type TrackerPublisher = TopicPublisher<TrackerSample>;
+/// The runtime's side of a tracker service.
+pub type TrackerSubscriber = TopicSubscriber<TrackerSample>;
+
+/// The source's side of a service: publishes samples, zero-copy.
 ///
 /// Not `Send`: create it on the thread that publishes (iceoryx2's `ipc` variant is
 /// single-threaded; a process may hold any number of nodes on different threads).
-pub struct TrackerPublisher {
+pub struct TopicPublisher<T: TopicPayload> {
     // Field order is drop order: the port before the service before the node.
-    publisher: Publisher<Ipc, TrackerSample, ()>,
-    _service: TrackerService,
+    publisher: Publisher<Ipc, T, ()>,
+    _service: TopicService<T>,
     _node: Node<Ipc>,
     name: String,
     cleanup: CleanupReport,
     sent: u64,
 }
 
-impl std::fmt::Debug for TrackerPublisher {
+impl<T: TopicPayload> std::fmt::Debug for TopicPublisher<T> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("TrackerPublisher").field("name", &self.name).field("sent", &self.sent).finish()
+        f.debug_struct("TopicPublisher").field("kind", &T::KIND).field("name", &self.name).field("sent", &self.sent).finish()
     }
 }
 
-impl TrackerPublisher {
+impl<T: TopicPayload> TopicPublisher<T> {
     /// Open (or create) the service `name` and its one publisher, after removing the stale
     /// resources of dead nodes.
     /// No signal handler is installed (the embedding program handles signals).
@@ -269,14 +321,14 @@ impl TrackerPublisher {
     }
 
     fn open_with(name: &str, signals: SignalHandlingMode) -> Result<Self, TopicError> {
-        let (node, service, cleanup) = open_service(name, "fencing-tracker-publisher", signals)?;
+        let (node, service, cleanup) = open_service::<T>(name, T::NODES.0, signals)?;
         let publisher = service.publisher_builder().max_loaned_samples(2).create().map_err(|e| {
             let hint = if format!("{e:?}").contains("ExceedsMaxSupportedPublishers") {
-                " (another tracker is publishing on this service)"
+                format!(" (another {} source is publishing on this service)", T::KIND)
             } else {
-                ""
+                String::new()
             };
-            TopicError::Port { name: name.to_owned(), port: "publisher", reason: format!("{e:?}{hint}") }
+            TopicError::Port { kind: T::KIND, name: name.to_owned(), port: "publisher", reason: format!("{e:?}{hint}") }
         })?;
         Ok(Self { publisher, _service: service, _node: node, name: name.to_owned(), cleanup, sent: 0 })
     }
@@ -299,8 +351,8 @@ impl TrackerPublisher {
     /// Publish one sample: loan a slot in shared memory, write the sample into it, send it.
     /// Returns how many subscribers it was delivered to (0 is not an error: a tracker
     /// streams whether anyone listens or not).
-    pub fn publish(&mut self, sample: &TrackerSample) -> Result<usize, TopicError> {
-        let err = |e: String| TopicError::Send { name: self.name.clone(), reason: e };
+    pub fn publish(&mut self, sample: &T) -> Result<usize, TopicError> {
+        let err = |e: String| TopicError::Send { kind: T::KIND, name: self.name.clone(), reason: e };
         let slot = self.publisher.loan_uninit().map_err(|e| err(format!("{e:?}")))?;
         let delivered = slot.write_payload(*sample).send().map_err(|e| err(format!("{e:?}")))?;
         self.sent += 1;
@@ -391,35 +443,36 @@ impl<P: Copy + PartialEq> SequenceCounter<P> {
 /// each) and counts loss and reordering.
 ///
 /// Not `Send`, like [`TrackerPublisher`].
-pub struct TrackerSubscriber {
-    subscriber: Subscriber<Ipc, TrackerSample, ()>,
-    _service: TrackerService,
+pub struct TopicSubscriber<T: TopicPayload> {
+    subscriber: Subscriber<Ipc, T, ()>,
+    _service: TopicService<T>,
     _node: Node<Ipc>,
     name: String,
     cleanup: CleanupReport,
     counter: SequenceCounter<iceoryx2::identifiers::UniquePublisherId>,
 }
 
-impl std::fmt::Debug for TrackerSubscriber {
+impl<T: TopicPayload> std::fmt::Debug for TopicSubscriber<T> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("TrackerSubscriber")
+        f.debug_struct("TopicSubscriber")
+            .field("kind", &T::KIND)
             .field("name", &self.name)
             .field("counters", &self.counter.counters())
             .finish()
     }
 }
 
-impl TrackerSubscriber {
+impl<T: TopicPayload> TopicSubscriber<T> {
     /// Open (or create) the service `name` and a subscriber on it, after removing the stale
     /// resources of dead nodes. Samples published before the subscriber connects are not
     /// received (the service keeps no history).
     pub fn open(name: &str) -> Result<Self, TopicError> {
-        let (node, service, cleanup) = open_service(name, "fencing-tracker-subscriber", SignalHandlingMode::Disabled)?;
+        let (node, service, cleanup) = open_service::<T>(name, T::NODES.1, SignalHandlingMode::Disabled)?;
         let subscriber = service
             .subscriber_builder()
-            .buffer_size(SUBSCRIBER_BUFFER_SAMPLES)
+            .buffer_size(T::BUFFER)
             .create()
-            .map_err(|e| TopicError::Port { name: name.to_owned(), port: "subscriber", reason: format!("{e:?}") })?;
+            .map_err(|e| TopicError::Port { kind: T::KIND, name: name.to_owned(), port: "subscriber", reason: format!("{e:?}") })?;
         Ok(Self {
             subscriber,
             _service: service,
@@ -446,20 +499,20 @@ impl TrackerSubscriber {
     }
 
     /// The next sample, if one is waiting; never blocks.
-    pub fn receive(&mut self) -> Result<Option<TrackerSample>, TopicError> {
+    pub fn receive(&mut self) -> Result<Option<T>, TopicError> {
         match self.subscriber.receive() {
             Ok(Some(sample)) => {
                 let payload = *sample.payload();
-                self.counter.observe(sample.origin(), payload.sequence);
+                self.counter.observe(sample.origin(), payload.sequence());
                 Ok(Some(payload))
             }
             Ok(None) => Ok(None),
-            Err(e) => Err(TopicError::Receive { name: self.name.clone(), reason: format!("{e:?}") }),
+            Err(e) => Err(TopicError::Receive { kind: T::KIND, name: self.name.clone(), reason: format!("{e:?}") }),
         }
     }
 
     /// Hand every waiting sample to `f`, in arrival order; returns how many. Never blocks.
-    pub fn drain(&mut self, mut f: impl FnMut(TrackerSample)) -> Result<usize, TopicError> {
+    pub fn drain(&mut self, mut f: impl FnMut(T)) -> Result<usize, TopicError> {
         let mut n = 0;
         while let Some(sample) = self.receive()? {
             f(sample);

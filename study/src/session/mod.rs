@@ -721,8 +721,10 @@ impl<'s> SessionRunner<'s> {
         activity: Activity<'_>,
     ) -> Result<Vec<HeartRateSample>, SessionError> {
         let start = self.session_time_s();
-        let samples = self.options.heart_rate.collect(start, duration_s, activity);
+        // The step's time passes first: a live sensor's samples of the stretch have arrived
+        // only when it is over (the simulated one computes them either way).
         self.options.clock.wait_s(duration_s);
+        let samples = self.options.heart_rate.collect(start, duration_s, activity);
         let source = self.options.heart_rate.name().to_owned();
         let hr = HeartRateContext {
             session_id: self.session_id,
