@@ -17,7 +17,7 @@ use fencing_study::store::Store;
 use fencing_study::web::client::answer_until_ended;
 use fencing_study::web::WebConsole;
 
-use common::ScriptedGame;
+use common::{tam_only, ScriptedGame};
 
 fn loopback() -> SocketAddr {
     "127.0.0.1:0".parse().unwrap()
@@ -29,38 +29,6 @@ fn demo() -> Protocol {
         &["heuristic"],
     )
     .unwrap()
-}
-
-/// One section of one game, then a TAM: the shortest session with a questionnaire.
-pub fn tam_only() -> Protocol {
-    let text = r#"
-name = "tam-only"
-description = "one game, then the TAM"
-[baseline]
-sit_s = 1.0
-walk_s = 1.0
-[familiarisation]
-duration_s = 1.0
-[practice]
-games = 0
-speed_scale = 0.5
-policy = "heuristic"
-[counterbalancing]
-method = "none"
-[[sections]]
-name = "only"
-policy = "heuristic"
-games = 1
-break_s = 0.0
-speed_scale = 1.0
-counterbalanced = false
-questionnaires = ["tam"]
-[end]
-questionnaires = []
-[testing]
-strategies = ["stab"]
-"#;
-    Protocol::parse(text, Path::new("tam-only.toml"), &["heuristic"]).unwrap()
 }
 
 fn count(store: &Store, sql: &str) -> i64 {

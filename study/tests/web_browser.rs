@@ -14,12 +14,11 @@ use std::time::{Duration, Instant};
 
 use fantoccini::{ClientBuilder, Locator};
 use fencing_study::participant::ParticipantId;
-use fencing_study::protocol::Protocol;
 use fencing_study::session::{run_session, SessionOptions, SessionStatus, SyntheticParticipant};
 use fencing_study::store::Store;
 use fencing_study::web::WebConsole;
 
-use common::ScriptedGame;
+use common::{tam_only, ScriptedGame};
 
 fn find(env: &str, default: &str) -> Option<String> {
     let path = std::env::var(env).unwrap_or_else(|_| default.to_owned());
@@ -41,37 +40,6 @@ fn free_port() -> u16 {
         .local_addr()
         .unwrap()
         .port()
-}
-
-fn tam_only() -> Protocol {
-    let text = r#"
-name = "tam-only"
-description = "one game, then the TAM"
-[baseline]
-sit_s = 1.0
-walk_s = 1.0
-[familiarisation]
-duration_s = 1.0
-[practice]
-games = 0
-speed_scale = 0.5
-policy = "heuristic"
-[counterbalancing]
-method = "none"
-[[sections]]
-name = "only"
-policy = "heuristic"
-games = 1
-break_s = 0.0
-speed_scale = 1.0
-counterbalanced = false
-questionnaires = ["tam"]
-[end]
-questionnaires = []
-[testing]
-strategies = ["stab"]
-"#;
-    Protocol::parse(text, Path::new("tam-only.toml"), &["heuristic"]).unwrap()
 }
 
 fn stored(db: &Path) -> Vec<(String, String)> {

@@ -29,8 +29,8 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use axum::body::Bytes;
-use axum::extract::{Path, Query, State};
-use axum::http::{header, HeaderMap, StatusCode};
+use axum::extract::{Path, State};
+use axum::http::{header, StatusCode};
 use axum::response::sse::{Event, KeepAlive, Sse};
 use axum::response::{Html, IntoResponse, Redirect, Response};
 use axum::routing::{get, post};
@@ -187,13 +187,39 @@ impl Shared {
         }
     }
 
-    fn authorised(&self, query: &TokenQuery, headers: &HeaderMap) -> bool {
-        let bearer = headers
+    fn authorised(&self, parts: &axum::http::request::Parts) -> bool {
+        let from_query = parts.uri.query().and_then(|q| {
+            form_urlencoded::parse(q.as_bytes())
+                .find(|(k, _)| k == "token")
+                .map(|(_, v)| v.into_owned())
+        });
+        let bearer = parts
+            .headers
             .get(header::AUTHORIZATION)
             .and_then(|v| v.to_str().ok())
-            .and_then(|v| v.strip_prefix("Bearer "));
-        let given = query.token.as_deref().or(bearer).unwrap_or("");
+            .and_then(|v| v.strip_prefix("Bearer "))
+            .map(str::to_owned);
+        let given = from_query.or(bearer).unwrap_or_default();
         constant_time_eq(given.as_bytes(), self.token.as_bytes())
+    }
+}
+
+/// Proof that a request carries the experimenter's token (`?token=` or `Authorization:
+/// Bearer`); every console route takes one, so none can forget the check.
+struct Experimenter;
+
+impl axum::extract::FromRequestParts<AppState> for Experimenter {
+    type Rejection = Response;
+
+    async fn from_request_parts(
+        parts: &mut axum::http::request::Parts,
+        s: &AppState,
+    ) -> Result<Self, Self::Rejection> {
+        if s.authorised(parts) {
+            Ok(Experimenter)
+        } else {
+            Err(unauthorised())
+        }
     }
 }
 
@@ -446,11 +472,6 @@ impl CommandSource for WebCommands {
     }
 }
 
-#[derive(Debug, Default, Deserialize)]
-struct TokenQuery {
-    token: Option<String>,
-}
-
 type AppState = Arc<Shared>;
 
 fn router(shared: Arc<Shared>) -> Router {
@@ -641,36 +662,15 @@ fn unauthorised() -> Response {
         .into_response()
 }
 
-async fn console_page(
-    State(s): State<AppState>,
-    Query(q): Query<TokenQuery>,
-    headers: HeaderMap,
-) -> Response {
-    if !s.authorised(&q, &headers) {
-        return unauthorised();
-    }
+async fn console_page(State(s): State<AppState>, _: Experimenter) -> Response {
     Html(pages::console(&s.token)).into_response()
 }
 
-async fn console_api_state(
-    State(s): State<AppState>,
-    Query(q): Query<TokenQuery>,
-    headers: HeaderMap,
-) -> Response {
-    if !s.authorised(&q, &headers) {
-        return StatusCode::UNAUTHORIZED.into_response();
-    }
+async fn console_api_state(State(s): State<AppState>, _: Experimenter) -> Response {
     Json(s.console_state()).into_response()
 }
 
-async fn console_events(
-    State(s): State<AppState>,
-    Query(q): Query<TokenQuery>,
-    headers: HeaderMap,
-) -> Response {
-    if !s.authorised(&q, &headers) {
-        return StatusCode::UNAUTHORIZED.into_response();
-    }
+async fn console_events(State(s): State<AppState>, _: Experimenter) -> Response {
     let stream = futures_util::stream::unfold((s, None::<String>), |(s, last)| async move {
         let mut first = last.is_none();
         loop {
@@ -695,13 +695,9 @@ async fn console_events(
 
 async fn console_api_command(
     State(s): State<AppState>,
-    Query(q): Query<TokenQuery>,
-    headers: HeaderMap,
+    _: Experimenter,
     body: Bytes,
 ) -> Response {
-    if !s.authorised(&q, &headers) {
-        return StatusCode::UNAUTHORIZED.into_response();
-    }
     let command: Command = match serde_json::from_slice(&body) {
         Ok(c) => c,
         Err(e) => {

@@ -10,21 +10,8 @@ use crate::questionnaire::{AnswerErrors, FormAnswers, Item, ItemKind, OTHERS};
 
 use super::{ParticipantState, QUESTIONNAIRE_FIELD};
 
-/// Text made safe for HTML content and attribute values.
-fn esc(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&#39;"),
-            c => out.push(c),
-        }
-    }
-    out
-}
+/// Text made safe for HTML content and attribute values (the report's escaping, one place).
+use crate::report::html::escape as esc;
 
 const STYLE: &str = "body{font-family:system-ui,sans-serif;max-width:46rem;margin:1.5rem auto;padding:0 1rem;font-size:1.15rem;line-height:1.45}\
 fieldset{border:1px solid #bbb;border-radius:.4rem;margin:0 0 1rem;padding:.6rem 1rem}\

@@ -141,3 +141,36 @@ impl GamePlayer for ScriptedGame {
         })
     }
 }
+
+/// One section of one game, then a TAM: the shortest session with a questionnaire.
+pub fn tam_only() -> fencing_study::protocol::Protocol {
+    let text = r#"
+name = "tam-only"
+description = "one game, then the TAM"
+[baseline]
+sit_s = 1.0
+walk_s = 1.0
+[familiarisation]
+duration_s = 1.0
+[practice]
+games = 0
+speed_scale = 0.5
+policy = "heuristic"
+[counterbalancing]
+method = "none"
+[[sections]]
+name = "only"
+policy = "heuristic"
+games = 1
+break_s = 0.0
+speed_scale = 1.0
+counterbalanced = false
+questionnaires = ["tam"]
+[end]
+questionnaires = []
+[testing]
+strategies = ["stab"]
+"#;
+    fencing_study::protocol::Protocol::parse(text, std::path::Path::new("tam-only.toml"), &["heuristic"]).unwrap()
+}
+
