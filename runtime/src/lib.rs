@@ -18,6 +18,8 @@ pub mod bench_tracking;
 pub mod config;
 pub mod controller;
 pub mod game_loop;
+#[cfg(feature = "ble")]
+pub mod heart_rate_ble;
 pub mod heart_rate_topic;
 pub mod play;
 pub mod realtime;

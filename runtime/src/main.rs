@@ -31,6 +31,15 @@ enum Command {
         /// Seconds of sensor time to publish (default: until SIGINT / SIGTERM).
         #[arg(long)]
         duration: Option<f64>,
+        /// Forward a real chest strap over Bluetooth LE instead (built with `--features ble`).
+        #[arg(long)]
+        ble: bool,
+        /// With --ble: the strap whose advertised name contains this.
+        #[arg(long)]
+        device: Option<String>,
+        /// With --ble: seconds to scan for the strap.
+        #[arg(long, default_value_t = 10.0)]
+        scan_s: f64,
     },
     /// Publish a simulated tracker stream (a synthetic player's bat) on an iceoryx2 service.
     Tracker {
@@ -398,7 +407,20 @@ fn run(cli: Cli) -> Result<(), String> {
             }
             Ok(())
         }
-        Command::HeartRate { service, seed, rate_hz, duration } => {
+        Command::HeartRate { service, seed, rate_hz, duration, ble, device, scan_s } => {
+            if ble {
+                #[cfg(feature = "ble")]
+                {
+                    let report = fencing_runtime::heart_rate_ble::bridge(&service, device.as_deref(), scan_s)?;
+                    eprintln!("{service}: {} notifications forwarded from `{}`, {} too long", report.forwarded, report.device, report.too_long);
+                    return Ok(());
+                }
+                #[cfg(not(feature = "ble"))]
+                {
+                    let _ = (device, scan_s);
+                    return Err("--ble: this fencing was built without the `ble` feature (cargo build --release --features fencing-runtime/ble; needs libdbus-1-dev)".into());
+                }
+            }
             let report = fencing_runtime::heart_rate_topic::publish_simulated(&service, seed, rate_hz, duration)?;
             eprintln!("{service}: {} notifications sent, {} without skin contact", report.sent, report.without_contact);
             Ok(())
