@@ -4,24 +4,18 @@
 
 mod common;
 
-use std::net::SocketAddr;
 use std::path::Path;
 use std::time::Duration;
 
 use fencing_study::participant::ParticipantId;
 use fencing_study::protocol::Protocol;
 use fencing_study::session::{
-    run_session, Command, SessionOptions, SessionStatus, SyntheticParticipant,
+    run_session, Command, SessionStatus, SyntheticParticipant,
 };
 use fencing_study::store::Store;
 use fencing_study::web::client::answer_until_ended;
-use fencing_study::web::WebConsole;
 
-use common::{tam_only, ScriptedGame};
-
-fn loopback() -> SocketAddr {
-    "127.0.0.1:0".parse().unwrap()
-}
+use common::{tam_only, web_session, ScriptedGame};
 
 fn demo() -> Protocol {
     Protocol::load(
@@ -42,20 +36,7 @@ fn a_synthetic_session_answers_every_questionnaire_through_http() {
     let protocol = demo();
     let participant = ParticipantId::parse("W01").unwrap();
     let seed = 11;
-    let mut options =
-        SessionOptions::synthetic(&protocol, &participant, Some(seed), Default::default());
-    let (console, respondent, commands) = WebConsole::start(
-        loopback(),
-        options.live.clone(),
-        Box::new(SyntheticParticipant::new(
-            seed,
-            &protocol.testing_strategies,
-        )),
-        true,
-    )
-    .unwrap();
-    options.respondent = Box::new(respondent);
-    options.commands = Box::new(commands);
+    let (options, console) = web_session(&protocol, &participant, seed, true);
     let url = console.participant_url();
     let answering = std::thread::spawn(move || {
         answer_until_ended(
@@ -112,17 +93,7 @@ fn refused_answers_name_each_problem_and_store_nothing_until_corrected() {
     let mut store = Store::open(&dir.path().join("s.sqlite")).unwrap();
     let protocol = tam_only();
     let participant = ParticipantId::parse("W02").unwrap();
-    let mut options =
-        SessionOptions::synthetic(&protocol, &participant, Some(5), Default::default());
-    let (console, respondent, commands) = WebConsole::start(
-        loopback(),
-        options.live.clone(),
-        Box::new(SyntheticParticipant::new(5, &[])),
-        true,
-    )
-    .unwrap();
-    options.respondent = Box::new(respondent);
-    options.commands = Box::new(commands);
+    let (options, console) = web_session(&protocol, &participant, 5, true);
     let url = console.participant_url();
     let db = dir.path().join("s.sqlite");
     let client = std::thread::spawn(move || {
@@ -248,18 +219,8 @@ fn the_console_needs_its_token_streams_the_session_and_aborts_it() {
     let mut store = Store::open(&dir.path().join("s.sqlite")).unwrap();
     let protocol = tam_only();
     let participant = ParticipantId::parse("W03").unwrap();
-    let mut options =
-        SessionOptions::synthetic(&protocol, &participant, Some(9), Default::default());
     // No autostart: the session waits for the console's start.
-    let (console, respondent, commands) = WebConsole::start(
-        loopback(),
-        options.live.clone(),
-        Box::new(SyntheticParticipant::new(9, &[])),
-        false,
-    )
-    .unwrap();
-    options.respondent = Box::new(respondent);
-    options.commands = Box::new(commands);
+    let (options, console) = web_session(&protocol, &participant, 9, false);
     let base = format!("http://{}", console.addr());
     let token = console.token().to_owned();
     let participant_url = console.participant_url();

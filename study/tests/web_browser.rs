@@ -7,18 +7,16 @@
 
 mod common;
 
-use std::net::SocketAddr;
 use std::path::Path;
 use std::process::{Child, Command as Process, Stdio};
 use std::time::{Duration, Instant};
 
 use fantoccini::{ClientBuilder, Locator};
 use fencing_study::participant::ParticipantId;
-use fencing_study::session::{run_session, SessionOptions, SessionStatus, SyntheticParticipant};
+use fencing_study::session::{run_session, SessionStatus};
 use fencing_study::store::Store;
-use fencing_study::web::WebConsole;
 
-use common::{tam_only, ScriptedGame};
+use common::{tam_only, web_session, ScriptedGame};
 
 fn find(env: &str, default: &str) -> Option<String> {
     let path = std::env::var(env).unwrap_or_else(|_| default.to_owned());
@@ -40,6 +38,10 @@ fn free_port() -> u16 {
         .local_addr()
         .unwrap()
         .port()
+}
+
+async fn click(client: &fantoccini::Client, css: &str) {
+    client.find(Locator::Css(css)).await.unwrap().click().await.unwrap();
 }
 
 fn stored(db: &Path) -> Vec<(String, String)> {
@@ -70,18 +72,7 @@ fn chromium_fills_the_tam_and_invalid_answers_are_refused() {
     let db = dir.path().join("s.sqlite");
     let protocol = tam_only();
     let participant = ParticipantId::parse("B01").unwrap();
-    let mut options =
-        SessionOptions::synthetic(&protocol, &participant, Some(3), Default::default());
-    let bind: SocketAddr = "127.0.0.1:0".parse().unwrap();
-    let (console, respondent, commands) = WebConsole::start(
-        bind,
-        options.live.clone(),
-        Box::new(SyntheticParticipant::new(3, &[])),
-        true,
-    )
-    .unwrap();
-    options.respondent = Box::new(respondent);
-    options.commands = Box::new(commands);
+    let (options, console) = web_session(&protocol, &participant, 3, true);
     let page = console.participant_url();
     let mut store = Store::open(&db).unwrap();
 
@@ -167,13 +158,7 @@ fn chromium_fills_the_tam_and_invalid_answers_are_refused() {
             // Everything 4 but the last item (left out); the first item's 5 is turned into a 6,
             // as a tampered or broken client might send.
             for item in &items[..items.len() - 1] {
-                client
-                    .find(Locator::Css(&radio(item, "4")))
-                    .await
-                    .unwrap()
-                    .click()
-                    .await
-                    .unwrap();
+                click(&client, &radio(item, "4")).await;
             }
             client
                 .execute(
@@ -182,13 +167,7 @@ fn chromium_fills_the_tam_and_invalid_answers_are_refused() {
                 )
                 .await
                 .unwrap();
-            client
-                .find(Locator::Css("#submit"))
-                .await
-                .unwrap()
-                .click()
-                .await
-                .unwrap();
+            click(&client, "#submit").await;
             client
                 .wait()
                 .for_element(Locator::Css("#errors"))
@@ -228,27 +207,9 @@ fn chromium_fills_the_tam_and_invalid_answers_are_refused() {
                 .await
                 .unwrap()
                 .is_some_and(|v| v == "true"));
-            client
-                .find(Locator::Css(&radio(&items[0], "2")))
-                .await
-                .unwrap()
-                .click()
-                .await
-                .unwrap();
-            client
-                .find(Locator::Css(&radio(&items[items.len() - 1], "3")))
-                .await
-                .unwrap()
-                .click()
-                .await
-                .unwrap();
-            client
-                .find(Locator::Css("#submit"))
-                .await
-                .unwrap()
-                .click()
-                .await
-                .unwrap();
+            click(&client, &radio(&items[0], "2")).await;
+            click(&client, &radio(&items[items.len() - 1], "3")).await;
+            click(&client, "#submit").await;
             client
                 .wait()
                 .for_element(Locator::Css("#waiting, #ended"))

@@ -174,3 +174,25 @@ strategies = ["stab"]
     fencing_study::protocol::Protocol::parse(text, std::path::Path::new("tam-only.toml"), &["heuristic"]).unwrap()
 }
 
+
+/// A synthetic session's options whose answers and commands go through a web console on a free
+/// loopback port (`autostart`: the session starts without the console's Start).
+pub fn web_session(
+    protocol: &fencing_study::protocol::Protocol,
+    participant: &fencing_study::participant::ParticipantId,
+    seed: u64,
+    autostart: bool,
+) -> (fencing_study::session::SessionOptions, fencing_study::web::WebConsole) {
+    use fencing_study::session::{SessionOptions, SyntheticParticipant};
+    let mut options = SessionOptions::synthetic(protocol, participant, Some(seed), Default::default());
+    let (console, respondent, commands) = fencing_study::web::WebConsole::start(
+        "127.0.0.1:0".parse().unwrap(),
+        options.live.clone(),
+        Box::new(SyntheticParticipant::new(seed, &protocol.testing_strategies)),
+        autostart,
+    )
+    .unwrap();
+    options.respondent = Box::new(respondent);
+    options.commands = Box::new(commands);
+    (options, console)
+}
