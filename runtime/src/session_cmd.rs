@@ -81,9 +81,17 @@ pub fn run(request: &SessionRequest) -> Result<SessionReport, String> {
         options.commands = Box::new(commands);
         let url = console.participant_url();
         let strategies = protocol.testing_strategies.clone();
+        let aborter = console.aborter();
         let answering = std::thread::Builder::new()
             .name("synthetic-participant".into())
-            .spawn(move || answer_until_ended(&url, SyntheticParticipant::new(seed, &strategies), SYNTHETIC_PATIENCE))
+            .spawn(move || {
+                let result = answer_until_ended(&url, SyntheticParticipant::new(seed, &strategies), SYNTHETIC_PATIENCE);
+                // A participant that cannot go on must not leave the session waiting for it.
+                if let Err(e) = &result {
+                    aborter.abort(&format!("synthetic participant failed: {e}"));
+                }
+                result
+            })
             .map_err(|e| format!("cannot start the synthetic participant: {e}"))?;
         let mut player = SimulatedGamePlayer::new(library, settings).with_live(options.live.clone());
         let result = session::run_session(protocol, participant, &mut store, &mut player, options);

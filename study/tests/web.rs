@@ -15,7 +15,7 @@ use fencing_study::session::{
 use fencing_study::store::Store;
 use fencing_study::web::client::answer_until_ended;
 
-use common::{tam_only, web_session, ScriptedGame};
+use common::{spawn_guarded, tam_only, web_session, ScriptedGame};
 
 fn demo() -> Protocol {
     Protocol::load(
@@ -38,12 +38,17 @@ fn a_synthetic_session_answers_every_questionnaire_through_http() {
     let seed = 11;
     let (options, console) = web_session(&protocol, &participant, seed, true);
     let url = console.participant_url();
+    let aborter = console.aborter();
     let answering = std::thread::spawn(move || {
-        answer_until_ended(
+        let r = answer_until_ended(
             &url,
             SyntheticParticipant::new(seed, &[]),
             Duration::from_secs(60),
-        )
+        );
+        if let Err(e) = &r {
+            aborter.abort(&e.to_string());
+        }
+        r
     });
     let report = run_session(
         &protocol,
@@ -96,7 +101,8 @@ fn refused_answers_name_each_problem_and_store_nothing_until_corrected() {
     let (options, console) = web_session(&protocol, &participant, 5, true);
     let url = console.participant_url();
     let db = dir.path().join("s.sqlite");
-    let client = std::thread::spawn(move || {
+    let aborter = console.aborter();
+    let client = spawn_guarded(aborter, move || {
         let agent = http();
         // Wait for the TAM.
         let q = loop {
@@ -224,7 +230,8 @@ fn the_console_needs_its_token_streams_the_session_and_aborts_it() {
     let base = format!("http://{}", console.addr());
     let token = console.token().to_owned();
     let participant_url = console.participant_url();
-    let client = std::thread::spawn(move || {
+    let aborter = console.aborter();
+    let client = spawn_guarded(aborter, move || {
         let agent = http();
         let get = |path: &str| {
             agent
@@ -260,10 +267,13 @@ fn the_console_needs_its_token_streams_the_session_and_aborts_it() {
         let mut data = String::new();
         use std::io::BufRead;
         let mut line = String::new();
+        // Events until the runner has opened the session (the server is up before it).
         while reader.read_line(&mut line).unwrap() > 0 {
             if let Some(d) = line.strip_prefix("data: ") {
                 data = d.trim().to_owned();
-                break;
+                if !data.contains("\"state\":\"opening\"") {
+                    break;
+                }
             }
             line.clear();
         }

@@ -16,7 +16,7 @@ use fencing_study::participant::ParticipantId;
 use fencing_study::session::{run_session, SessionStatus};
 use fencing_study::store::Store;
 
-use common::{tam_only, web_session, ScriptedGame};
+use common::{spawn_guarded, tam_only, web_session, ScriptedGame};
 
 fn find(env: &str, default: &str) -> Option<String> {
     let path = std::env::var(env).unwrap_or_else(|_| default.to_owned());
@@ -101,7 +101,8 @@ fn chromium_fills_the_tam_and_invalid_answers_are_refused() {
     );
     let db_for_browser = db.clone();
     // The browser works on a thread of its own; the session runs on this one.
-    let browser = std::thread::spawn(move || {
+    let aborter = console.aborter();
+    let browser = spawn_guarded(aborter, move || {
         let db = db_for_browser;
         let rt = tokio::runtime::Builder::new_multi_thread()
             .worker_threads(1)

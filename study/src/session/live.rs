@@ -154,9 +154,11 @@ pub struct SessionLive {
 }
 
 impl SessionLive {
-    /// A fresh, shareable live state.
+    /// A fresh, shareable live state, `opening` until the runner has opened the session.
     pub fn new() -> Arc<Self> {
-        Arc::new(Self::default())
+        let live = Self::default();
+        live.update(|v| v.state = "opening".into());
+        Arc::new(live)
     }
 
     /// Change the view.

@@ -338,6 +338,13 @@ impl WebConsole {
         format!("http://{}/console?token={}", self.addr, self.shared.token)
     }
 
+    /// A handle that aborts the session from another thread (a synthetic participant that
+    /// failed, a test whose client broke), so that nothing waits for ever on answers or a Start
+    /// that will not come.
+    pub fn aborter(&self) -> SessionAborter {
+        SessionAborter(self.shared.clone())
+    }
+
     /// The session is over: the participant's page says so.
     pub fn session_ended(&self) {
         self.shared.ended.store(true, Ordering::Release);
@@ -365,6 +372,18 @@ impl WebConsole {
 impl Drop for WebConsole {
     fn drop(&mut self) {
         let _ = self.shutdown();
+    }
+}
+
+/// Aborts the session, as the console's Abort does; see [`WebConsole::aborter`].
+#[derive(Clone)]
+pub struct SessionAborter(Arc<Shared>);
+
+impl SessionAborter {
+    /// Abort with `reason` (recorded with the session).
+    pub fn abort(&self, reason: &str) {
+        let _ = self.0.commands.send(Command::Abort { reason: reason.to_owned() });
+        let _ = self.0.forms.send(Submission::Cancel);
     }
 }
 

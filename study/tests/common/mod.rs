@@ -196,3 +196,19 @@ pub fn web_session(
     options.commands = Box::new(commands);
     (options, console)
 }
+
+/// Run a test's client on a thread; if it panics, abort the session so that the runner on the
+/// test's thread stops waiting and the panic reaches the test through `join`.
+pub fn spawn_guarded<T: Send + 'static>(
+    aborter: fencing_study::web::SessionAborter,
+    f: impl FnOnce() -> T + Send + 'static,
+) -> std::thread::JoinHandle<T> {
+    std::thread::spawn(move || match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
+        Ok(v) => v,
+        Err(panic) => {
+            aborter.abort("the test's client panicked");
+            std::panic::resume_unwind(panic)
+        }
+    })
+}
+
