@@ -48,7 +48,7 @@ pub struct Quantiles {
     pub max_us: f64,
 }
 
-fn quantiles(mut ns: Vec<u64>) -> Quantiles {
+pub(crate) fn quantiles(mut ns: Vec<u64>) -> Quantiles {
     ns.sort_unstable();
     let at = |q: f64| if ns.is_empty() { 0.0 } else { ns[((ns.len() - 1) as f64 * q).round() as usize] as f64 / 1000.0 };
     Quantiles { median_us: at(0.5), p99_us: at(0.99), max_us: at(1.0) }
@@ -96,6 +96,26 @@ fn peak_memory_mb() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
+/// The person's side of a realtime game: a subscriber on the tracker's `service` and the
+/// filter, returned once the first sample has arrived (so that a game does not start in a
+/// hold), or an error after `wait_s` without one.
+pub fn tracked_person(arena: &Arena, service: &str, filter: BatFilterConfig, wait_s: f64) -> Result<PersonSide, String> {
+    let mut subscriber = TrackerSubscriber::open(service).map_err(|e| e.to_string())?;
+    // The tracker puck sits 4 cm forward of and 25 cm below the bat's grip end.
+    let mount = TrackerMount::from_bat_config(&arena.attacker_bat, DPose3::from_parts(DVec3::new(0.04, 0.0, -0.25), DQuat::IDENTITY));
+    let mut filter = BatFilter::new(BatFilterConfig { mount, ..filter });
+    let waited = Instant::now();
+    loop {
+        if matches!(subscriber.drain(|s| { filter.update(&s); }), Ok(k) if k > 0) {
+            return Ok(PersonSide::Tracked(Box::new(TrackedPerson::new(subscriber, filter))));
+        }
+        if waited.elapsed().as_secs_f64() > wait_s {
+            return Err(format!("no tracker sample on `{service}` within {wait_s} s (is `fencing tracker` running?)"));
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
 /// Play in real time.
 pub fn play_realtime(request: &PlayRequest) -> Result<PlayReport, String> {
     if !(request.duration_s.is_finite() && request.duration_s > 0.0 && request.duration_s <= 3600.0) {
@@ -106,27 +126,9 @@ pub fn play_realtime(request: &PlayRequest) -> Result<PlayReport, String> {
     let library = Library::shipped();
     let mut defender = library.instantiate(&request.defender, Role::Defender, &request.arena, rules.tick_s as f32).map_err(|e| e.to_string())?;
     defender.reset(request.seed);
-    let mut subscriber = TrackerSubscriber::open(&request.service).map_err(|e| e.to_string())?;
-    let mount = TrackerMount::from_bat_config(&request.arena.attacker_bat, DPose3::from_parts(DVec3::new(0.04, 0.0, -0.25), DQuat::IDENTITY));
-    let mut filter = BatFilter::new(BatFilterConfig { mount, ..BatFilterConfig::default() });
-
-    // Wait for the tracker, so that the game does not start in a hold.
-    let waited = Instant::now();
-    loop {
-        let n = subscriber.drain(|s| {
-            filter.update(&s);
-        });
-        if matches!(n, Ok(k) if k > 0) {
-            break;
-        }
-        if waited.elapsed().as_secs_f64() > request.wait_for_tracker_s {
-            return Err(format!("no tracker sample on `{}` within {} s (is `fencing tracker` running?)", request.service, request.wait_for_tracker_s));
-        }
-        std::thread::sleep(Duration::from_millis(2));
-    }
+    let person = tracked_person(&request.arena, &request.service, BatFilterConfig::default(), request.wait_for_tracker_s)?;
 
     let arm = DefenderArm::simulated_with(&request.arena, ArmConfig::default()).map_err(|e| e.to_string())?;
-    let person = PersonSide::Tracked(Box::new(TrackedPerson::new(subscriber, filter)));
     let pacing = PacingPolicy::default();
     let spec: fencing_audio::SinkSpec = request.audio.parse().map_err(|e: fencing_audio::AudioError| format!("--audio {}: {e}", request.audio))?;
     let (cues, cue_output) = fencing_audio::open(&fencing_audio::CueConfig::default(), &spec).map_err(|e| e.to_string())?;

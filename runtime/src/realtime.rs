@@ -68,10 +68,10 @@ pub struct LatenessQuantiles {
 
 impl LatenessQuantiles {
     /// The quantiles of `ns`.
-    pub fn of(mut ns: Vec<u64>) -> Self {
-        ns.sort_unstable();
-        let at = |q: f64| if ns.is_empty() { 0.0 } else { ns[((ns.len() - 1) as f64 * q).round() as usize] as f64 / 1000.0 };
-        LatenessQuantiles { ticks: ns.len(), median_us: at(0.5), p99_us: at(0.99), max_us: at(1.0), over_5ms: ns.iter().filter(|&&l| l > 5_000_000).count() }
+    pub fn of(ns: Vec<u64>) -> Self {
+        let (ticks, over_5ms) = (ns.len(), ns.iter().filter(|&&l| l > 5_000_000).count());
+        let q = crate::play::quantiles(ns);
+        LatenessQuantiles { ticks, median_us: q.median_us, p99_us: q.p99_us, max_us: q.max_us, over_5ms }
     }
 }
 

@@ -15,16 +15,13 @@
 
 use std::collections::HashMap;
 use std::sync::Arc;
-use std::time::{Duration, Instant};
 
 use fencing_policies::{Library, LibraryError, Policy, Role};
 use fencing_study::session::{GameError, GamePlayer, GameRequest, Lateness, PlayedGame, SessionLive, PERSON};
-use fencing_tracking::{BatFilter, BatFilterConfig, TrackerMount, TrackerSubscriber};
-use glamx::{DPose3, DQuat, DVec3};
 
 use crate::controller::{ArmConfig, ArmMode, DefenderArm};
 use crate::game_loop::setup::{simulated_game, SimulationSettings, SIMULATION_START_NS};
-use crate::game_loop::{play, BufferSink, Game, GameSummary, PersonSide, RealClock, SimulatedClock, TickRecord, TickSink, TrackedPerson};
+use crate::game_loop::{play, BufferSink, Game, GameSummary, RealClock, SimulatedClock, TickRecord, TickSink};
 
 /// Passes records on and writes the live gauges.
 struct LiveSink<'a> {
@@ -181,24 +178,9 @@ impl GamePlayer for TrackedGamePlayer {
             .instantiate(&request.policy, Role::Defender, &settings.arena, settings.rules.tick_s as f32)
             .map_err(|e| library_error(e, &request.policy, Role::Defender))?;
         defender.reset(request.seed);
-        let mut subscriber = TrackerSubscriber::open(&self.service).map_err(|e| GameError::Failed(e.to_string()))?;
-        // The tracker puck sits 4 cm forward of and 25 cm below the bat's grip end.
-        let mount = TrackerMount::from_bat_config(&settings.arena.attacker_bat, DPose3::from_parts(DVec3::new(0.04, 0.0, -0.25), DQuat::IDENTITY));
-        let mut filter = BatFilter::new(BatFilterConfig { mount, ..settings.filter });
-        // Start only once the tracker is seen, so that a game does not begin in a hold.
-        let waited = Instant::now();
-        loop {
-            if matches!(subscriber.drain(|s| { filter.update(&s); }), Ok(k) if k > 0) {
-                break;
-            }
-            if waited.elapsed().as_secs_f64() > self.wait_for_tracker_s {
-                return Err(GameError::Failed(format!("no tracker sample on `{}` within {} s", self.service, self.wait_for_tracker_s)));
-            }
-            std::thread::sleep(Duration::from_millis(2));
-        }
+        let person = crate::play::tracked_person(&settings.arena, &self.service, settings.filter, self.wait_for_tracker_s).map_err(GameError::Failed)?;
         let mut arm = DefenderArm::simulated_with(&settings.arena, ArmConfig::default()).map_err(|e| GameError::Failed(e.to_string()))?;
         arm.set_speed_scale(request.speed_scale);
-        let person = PersonSide::Tracked(Box::new(TrackedPerson::new(subscriber, filter)));
         let (cues, cue_output) = fencing_audio::open(&fencing_audio::CueConfig::default(), &self.audio).map_err(|e| GameError::Failed(e.to_string()))?;
         let mut game = Game::new(settings.arena, settings.rules, settings.pacing, arm, defender, person, request.seed).with_cues(cues);
         let realtime = crate::realtime::raise_this_thread(crate::realtime::LOOP_PRIORITY);
