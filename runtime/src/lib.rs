@@ -10,6 +10,7 @@
 //!   iceoryx2) and `fencing track` (offline filtering and smoothing of a recorded stream).
 //! - [`bench_tracking`]: the tracking figures of `fencing bench`.
 //! - [`recorder`]: the recorder thread writing every game to a rerun `.rrd` file.
+//! - [`train`]: `fencing train`, the seed's co-evolution, style selection and the trained library.
 
 pub mod bench;
 pub mod alloc_count;
@@ -29,5 +30,6 @@ pub mod session_cmd;
 pub mod robot;
 pub mod simulate;
 pub mod study_player;
+pub mod train;
 pub mod track_cmd;
 pub mod tracker_cmd;
