@@ -90,9 +90,11 @@ pub struct TrainConfig {
 }
 
 impl TrainConfig {
-    /// The full pipeline of the issue: 2 × (12 + 12) updates of phase one, six phase-two runs of
-    /// 3 × (3 + 3) updates, 8 games per update, 100 tournament games per pair, 50 evaluation
-    /// games per pair.
+    /// The full pipeline: 2 × (15 + 15) updates of phase one, six phase-two runs of 2 × (3 + 3)
+    /// updates, 8 full games per update, 100 tournament games per pair (the seed's), 50
+    /// evaluation games per pair (the issue's). PPO runs 5 epochs per batch rather than the
+    /// paper's 10: on two cores the update costs as much as the games it learns from, and half
+    /// the epochs buy more games in the same wall time.
     pub fn full(seed: u64) -> Self {
         Self {
             seed,
@@ -100,15 +102,15 @@ impl TrainConfig {
             initial_log_std: -0.5,
             games_per_update: 8,
             phase_one_iterations: 2,
-            phase_one_updates: 12,
+            phase_one_updates: 15,
             shaping_weight: 1.0,
             phase_two_runs: 6,
-            phase_two_iterations: 3,
+            phase_two_iterations: 2,
             phase_two_updates: 3,
             round_s: 20.0,
             tournament_games: 100,
             evaluation_games: 50,
-            ppo: PpoConfig::default(),
+            ppo: PpoConfig { epochs: 5, ..PpoConfig::default() },
         }
     }
 
