@@ -123,8 +123,8 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
 }
 
 impl Library {
-    /// The library shipped with the project, embedded in the binary. Its ONNX entries (none
-    /// yet) are read from `policies/library` beside the sources.
+    /// The library shipped with the project, its manifest embedded in the binary. Its ONNX
+    /// entries (the trained policies) are read from `policies/library` beside the sources.
     pub fn shipped() -> Library {
         let path = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/library/manifest.toml"));
         Self::parse(SHIPPED_MANIFEST, &path, path.parent().map(Path::to_owned)).expect("the shipped manifest is checked by the tests")

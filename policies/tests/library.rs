@@ -23,8 +23,8 @@ fn the_shipped_library_has_the_heuristic_and_every_synthetic_player() {
 fn unknown_names_and_wrong_roles_are_refused_with_what_exists() {
     let lib = Library::shipped();
     let arena = Arena::default();
-    let e = lib.instantiate("warm-start", Role::Defender, &arena, 0.01).err().expect("refused").to_string();
-    assert!(e.contains("warm-start") && e.contains("heuristic"), "{e}");
+    let e = lib.instantiate("characterized-9", Role::Defender, &arena, 0.01).err().expect("refused").to_string();
+    assert!(e.contains("characterized-9") && e.contains("heuristic"), "{e}");
     let e = lib.instantiate("stab", Role::Defender, &arena, 0.01).err().expect("refused").to_string();
     assert!(e.contains("attacker") && e.contains("defender"), "{e}");
 }

@@ -36,10 +36,10 @@ fn the_same_seed_gives_identical_output_and_another_seed_does_not() {
 
 #[test]
 fn unknown_policies_are_refused_with_the_known_names() {
-    let out = Command::new(env!("CARGO_BIN_EXE_fencing")).args(["simulate", "--defender", "warm-start"]).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_fencing")).args(["simulate", "--defender", "characterized-9"]).output().unwrap();
     assert!(!out.status.success());
     let e = String::from_utf8_lossy(&out.stderr);
-    assert!(e.contains("warm-start") && e.contains("heuristic"), "{e}");
+    assert!(e.contains("characterized-9") && e.contains("heuristic"), "{e}");
     let out = Command::new(env!("CARGO_BIN_EXE_fencing")).args(["simulate", "--attacker", "heuristic"]).output().unwrap();
     assert!(!out.status.success());
     let e = String::from_utf8_lossy(&out.stderr);

@@ -22,7 +22,7 @@ const CHILD_DB_VAR: &str = "FENCING_STUDY_CRASH_CHILD_DB";
 fn demo() -> Protocol {
     Protocol::load(
         &Path::new(env!("CARGO_MANIFEST_DIR")).join("protocols/demo.toml"),
-        &["heuristic"],
+        &["heuristic", "characterized-1"],
     )
     .unwrap()
 }

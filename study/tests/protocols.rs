@@ -114,10 +114,12 @@ fn study_two_alternates_heuristic_and_characterized_1() {
 }
 
 #[test]
-fn demo_runs_with_the_library_of_today() {
-    let p = Protocol::load(&protocol_path("demo.toml"), &["heuristic"]).unwrap();
-    assert!(p.sections.iter().all(|s| s.policy == "heuristic"));
-    assert!(p.sections.iter().any(|s| s.speed_scale < 1.0));
+fn demo_plays_the_heuristic_and_characterized_1() {
+    let p = Protocol::load(&protocol_path("demo.toml"), &["heuristic", "characterized-1"]).unwrap();
+    let mut policies: Vec<&str> = p.sections.iter().map(|s| s.policy.as_str()).collect();
+    policies.sort();
+    assert_eq!(policies, vec!["characterized-1", "heuristic"]);
+    assert!(Protocol::load(&protocol_path("demo.toml"), &["heuristic"]).is_err());
 }
 
 #[test]

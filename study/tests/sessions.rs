@@ -16,7 +16,7 @@ use fencing_study::store::Store;
 
 fn demo() -> Protocol {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("protocols/demo.toml");
-    Protocol::load(&path, &["heuristic"]).unwrap()
+    Protocol::load(&path, &["heuristic", "characterized-1"]).unwrap()
 }
 
 fn count(store: &Store, sql: &str) -> i64 {
@@ -477,7 +477,7 @@ fn a_person_session_waits_for_answers_that_the_runner_validates() {
         .replace("walk_s = 30.0", "walk_s = 0.0")
         .replace("duration_s = 60.0", "duration_s = 0.0")
         .replace("break_s = 15.0", "break_s = 0.0");
-    let protocol = Protocol::parse(&text, Path::new("demo.toml"), &["heuristic"]).unwrap();
+    let protocol = Protocol::parse(&text, Path::new("demo.toml"), &["heuristic", "characterized-1"]).unwrap();
     let participant = ParticipantId::parse("P9").unwrap();
     let mut store = Store::open(&db).unwrap();
     let options = SessionOptions::person(

@@ -20,7 +20,7 @@ use common::{spawn_guarded, tam_only, web_session, ScriptedGame};
 fn demo() -> Protocol {
     Protocol::load(
         &Path::new(env!("CARGO_MANIFEST_DIR")).join("protocols/demo.toml"),
-        &["heuristic"],
+        &["heuristic", "characterized-1"],
     )
     .unwrap()
 }

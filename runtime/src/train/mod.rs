@@ -50,8 +50,10 @@ use rollout::{parallel, play_game, Matchup};
 /// The attacker's gain: the largest per-tick offset a trained attacker may ask, as a fraction
 /// of action v1's attacker scale (0.12 m, 0.6 rad). In the seed both agents were PR2 arms of the
 /// same capabilities (section 5.6.1); here the attacker moves a kinematic bat, so its network's
-/// output is bounded to 0.025 m and 0.06 rad per tick (2.5 m/s, 6 rad/s), about the PR2 arm's
-/// speed (its controller's tip-speed limits), instead of action v1's 12 m/s.
+/// output is bounded to 0.025 m and 0.06 rad per tick (2.5 m/s, 6 rad/s), a little above what
+/// the PR2 arm reaches at the gripper (some 2 m/s from its joint velocity limits; see
+/// `ActionScale::DEFENDER`), as the seed's people were "slightly faster than our PR2 robot",
+/// instead of action v1's 12 m/s, which no arm and no person reaches.
 pub const ATTACKER_GAIN: [f64; ACTION_V1_LEN] = [0.025 / 0.12, 0.025 / 0.12, 0.025 / 0.12, 0.1, 0.1, 0.1];
 
 /// Everything that decides a training run's outcome. A run directory keeps its config; resuming
@@ -289,6 +291,21 @@ pub fn read_log(path: &Path) -> Result<Vec<LogLine>, String> {
     Ok(lines)
 }
 
+/// A kill can cut the log's last line; cut it off before appending to the log again.
+fn drop_partial_last_line(path: &Path) -> Result<(), String> {
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(io_error(path, e)),
+    };
+    if bytes.last().is_some_and(|&b| b != b'\n') {
+        let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        let f = std::fs::OpenOptions::new().write(true).open(path).map_err(|e| io_error(path, e))?;
+        f.set_len(keep as u64).map_err(|e| io_error(path, e))?;
+    }
+    Ok(())
+}
+
 /// The seed of game `g` of update `u` of a run seeded `run_seed` (53 bits, as every game seed).
 fn training_game_seed(run_seed: u64, u: u64, g: u32) -> u64 {
     derive_seed(run_seed, (u << 16) | u64::from(g)) & ((1 << 53) - 1)
@@ -514,6 +531,8 @@ pub fn train(request: &TrainRequest) -> Result<TrainSummary, String> {
         Some(_) => {}
         None => write_json_atomic(&config_path, c)?,
     }
+    let log_path = out.join("training-log.jsonl");
+    drop_partial_last_line(&log_path)?;
     let commit = commit();
     let settings = c.settings();
     let runs = c.phase_two_runs as usize;
@@ -521,7 +540,7 @@ pub fn train(request: &TrainRequest) -> Result<TrainSummary, String> {
     let evaluation_games = 5 * Strategy::ALL.len() * c.evaluation_games as usize;
     let total = games_of_run(c, 1) + runs * games_of_run(c, 2) + tournament_games + evaluation_games;
     let progress = Progress::new(total, request.quiet);
-    let ctx = Ctx { request, settings, progress: &progress, log: out.join("training-log.jsonl") };
+    let ctx = Ctx { request, settings, progress: &progress, log: log_path };
 
     // Phase one.
     let p1_path = ctx.checkpoint(1, 0);
@@ -644,11 +663,11 @@ pub fn train(request: &TrainRequest) -> Result<TrainSummary, String> {
                 sha256: Some(fencing_policies::library::sha256_hex(&bytes)),
                 style,
                 provenance: format!(
-                    "fencing train, seed {}, {origin}, commit {commit}, {} PPO updates, {:.0} s of training in that run (phase one {:.0} s before it for a phase-two run)",
+                    "fencing train, seed {}, {origin}, commit {commit}, {} PPO updates, {:.0} s of training{}",
                     c.seed,
                     state.updates_done,
                     state.seconds,
-                    if state.phase == 2 { p1.seconds } else { 0.0 }
+                    if state.phase == 2 { format!(" after phase one's {} updates in {:.0} s", p1.updates_done, p1.seconds) } else { String::new() }
                 ),
             });
         }

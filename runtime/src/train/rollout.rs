@@ -248,3 +248,42 @@ pub fn parallel<T: Send, E: Send>(n: usize, workers: usize, f: impl Fn(usize) ->
 pub fn workers() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sink(scores: &[i64], shaping: &[(f64, f64)]) -> GameSink {
+        let mut s = GameSink::new(Arena::default(), 0.01, 8, Arc::new(AtomicU32::new(0)));
+        s.cumulative_score = scores.to_vec();
+        s.shaping = shaping.to_vec();
+        s
+    }
+
+    fn decisions(ticks: &[u32]) -> Vec<(u32, Step)> {
+        ticks.iter().map(|&t| (t, Step { obs: vec![], u: vec![], log_prob: 0.0, reward: f64::NAN })).collect()
+    }
+
+    /// A decision taken on tick t earns the score of ticks t+1 up to the next decision's tick
+    /// (the last one: to the game's end); the defender's reward is the attacker's negated.
+    #[test]
+    fn rewards_follow_the_decision_that_caused_them() {
+        let scores = [0, 1, 2, -8, -7];
+        let shaping = [(0.0, 0.0); 5];
+        let r: Vec<f64> = rewards(decisions(&[0, 1, 3]), &sink(&scores, &shaping), Role::Attacker, 0.0).iter().map(|s| s.reward).collect();
+        assert_eq!(r, vec![1.0, -10.0, 1.0]);
+        let r: Vec<f64> = rewards(decisions(&[0, 1, 3]), &sink(&scores, &shaping), Role::Defender, 0.0).iter().map(|s| s.reward).collect();
+        assert_eq!(r, vec![-1.0, 10.0, -1.0]);
+    }
+
+    /// Shaping: the role's distance summed over the same ticks, times the weight, subtracted.
+    #[test]
+    fn shaping_is_summed_over_the_decision_ticks() {
+        let scores = [0; 4];
+        let shaping = [(9.0, 9.0), (0.5, 0.1), (0.25, 0.2), (1.0, 0.4)];
+        let r: Vec<f64> = rewards(decisions(&[0, 2]), &sink(&scores, &shaping), Role::Attacker, 2.0).iter().map(|s| s.reward).collect();
+        assert_eq!(r, vec![-2.0 * 0.75, -2.0 * 1.0]);
+        let r: Vec<f64> = rewards(decisions(&[0, 2]), &sink(&scores, &shaping), Role::Defender, 1.0).iter().map(|s| s.reward).collect();
+        assert!((r[0] + 0.3).abs() < 1e-12 && (r[1] + 0.4).abs() < 1e-12, "{r:?}");
+    }
+}
