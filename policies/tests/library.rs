@@ -7,10 +7,14 @@ use fencing_policies::library::sha256_hex;
 use fencing_policies::{Library, Role};
 
 #[test]
-fn the_shipped_library_has_the_heuristic_and_every_synthetic_player() {
+fn the_shipped_library_has_the_heuristic_the_trained_policies_and_every_synthetic_player() {
     let lib = Library::shipped();
-    assert_eq!(lib.names(Role::Defender), ["heuristic"]);
-    assert_eq!(lib.names(Role::Attacker), ["stab", "slash", "feint", "evasive", "idle", "random"]);
+    assert_eq!(lib.names(Role::Defender), ["heuristic", "warm-start", "characterized-1", "characterized-2", "characterized-3"]);
+    assert_eq!(
+        lib.names(Role::Attacker),
+        ["stab", "slash", "feint", "evasive", "idle", "random", "warm-start-attacker", "characterized-1-attacker", "characterized-2-attacker", "characterized-3-attacker"]
+    );
+    // Every ONNX entry loads past its sha256 check and the contract.
     let arena = Arena::default();
     for e in lib.entries() {
         let p = lib.instantiate(&e.name, e.role, &arena, 0.01).unwrap();

@@ -104,7 +104,7 @@ fn a_synthetic_session_runs_the_whole_demo_protocol_and_stores_everything() {
         .connection()
         .query_row("SELECT section_order FROM sessions", [], |r| r.get(0))
         .unwrap();
-    assert_eq!(order, "[\"heuristic\",\"heuristic\"]");
+    assert_eq!(order, "[\"heuristic\",\"characterized-1\"]");
     // Questionnaires: after each section adjectives (+others) and TAM; one comparison after
     // section 2; four short questions at the end.
     assert_eq!(

@@ -271,9 +271,9 @@ mod tests {
         let scores = [0, 1, 2, -8, -7];
         let shaping = [(0.0, 0.0); 5];
         let r: Vec<f64> = rewards(decisions(&[0, 1, 3]), &sink(&scores, &shaping), Role::Attacker, 0.0).iter().map(|s| s.reward).collect();
-        assert_eq!(r, vec![1.0, -10.0, 1.0]);
+        assert_eq!(r, vec![1.0, -9.0, 1.0]);
         let r: Vec<f64> = rewards(decisions(&[0, 1, 3]), &sink(&scores, &shaping), Role::Defender, 0.0).iter().map(|s| s.reward).collect();
-        assert_eq!(r, vec![-1.0, 10.0, -1.0]);
+        assert_eq!(r, vec![-1.0, 9.0, -1.0]);
     }
 
     /// Shaping: the role's distance summed over the same ticks, times the weight, subtracted.
