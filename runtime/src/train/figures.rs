@@ -112,6 +112,8 @@ pub fn style(selection: &StyleSelection) -> String {
         for (panel, (cx, cy)) in panels.iter().zip([(0usize, 1usize), (0, 2)]) {
             let all: Vec<_> = selection.candidates.iter().chain(&selection.others).collect();
             let (x0, x1) = range(all.iter().map(|d| d.components[cx]));
+            // Room on the right for the labels written beside the points.
+            let x1 = x1 + 0.45 * (x1 - x0);
             let (y0, y1) = range(all.iter().map(|d| d.components[cy]));
             let ratio = |k: usize| selection.explained_variance_ratio.get(k).copied().unwrap_or(0.0) * 100.0;
             let mut chart = ChartBuilder::on(panel)

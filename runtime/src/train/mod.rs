@@ -335,8 +335,8 @@ pub struct TrainRequest {
 pub struct TrainSummary {
     /// The configuration.
     pub config: TrainConfig,
-    /// The commit the trainer was built from (`git rev-parse HEAD` at the start, `-dirty` when
-    /// the tree had changes), or `unknown`.
+    /// The commit the run was started at (`git rev-parse HEAD`, `-dirty` when the tree had
+    /// changes, kept in the run directory's `commit` file for resumptions), or `unknown`.
     pub commit: String,
     /// Game threads.
     pub workers: usize,
@@ -533,7 +533,18 @@ pub fn train(request: &TrainRequest) -> Result<TrainSummary, String> {
     }
     let log_path = out.join("training-log.jsonl");
     drop_partial_last_line(&log_path)?;
-    let commit = commit();
+    // The commit the run was started at, kept for its resumptions: the policies' provenance
+    // names the code that trained them, not the code that finished exporting them.
+    let commit_path = out.join("commit");
+    let commit = match std::fs::read_to_string(&commit_path) {
+        Ok(c) => c.trim().to_owned(),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            let c = commit();
+            std::fs::write(&commit_path, format!("{c}\n")).map_err(|e| io_error(&commit_path, e))?;
+            c
+        }
+        Err(e) => return Err(io_error(&commit_path, e)),
+    };
     let settings = c.settings();
     let runs = c.phase_two_runs as usize;
     let tournament_games = (runs + 1) * runs * c.tournament_games as usize;
