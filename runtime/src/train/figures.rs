@@ -6,58 +6,12 @@
 //! - `style`: the seed's Fig. 4.4 in the principal-component plane: every phase-two defender
 //!   and the warm-start on PC1–PC2 and PC1–PC3, the chosen three highlighted.
 
-use plotters::coord::Shift;
+use fencing_policies::Role;
+use fencing_study::report::figures::{colour, range, svg, FONT};
 use plotters::prelude::*;
 
 use super::style::StyleSelection;
 use super::LogLine;
-use fencing_policies::Role;
-
-type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
-
-const FONT: &str = "sans-serif";
-
-fn colour(i: usize) -> RGBColor {
-    const C: [RGBColor; 8] = [
-        RGBColor(31, 119, 180),
-        RGBColor(255, 127, 14),
-        RGBColor(44, 160, 44),
-        RGBColor(214, 39, 40),
-        RGBColor(148, 103, 189),
-        RGBColor(140, 86, 75),
-        RGBColor(227, 119, 194),
-        RGBColor(127, 127, 127),
-    ];
-    C[i % C.len()]
-}
-
-fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for v in values.filter(|v| v.is_finite()) {
-        lo = lo.min(v);
-        hi = hi.max(v);
-    }
-    if !lo.is_finite() {
-        return (0.0, 1.0);
-    }
-    if hi - lo < 1e-9 {
-        return (lo - 1.0, hi + 1.0);
-    }
-    let pad = (hi - lo) * 0.08;
-    (lo - pad, hi + pad)
-}
-
-fn svg(size: (u32, u32), draw: impl FnOnce(&Area<'_>) -> Result<(), String>) -> String {
-    let mut out = String::new();
-    let result = {
-        let root = SVGBackend::with_string(&mut out, size).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string()).and_then(|_| draw(&root)).and_then(|_| root.present().map_err(|e| e.to_string()))
-    };
-    match result {
-        Ok(()) => out,
-        Err(why) => format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"60\"><text x=\"10\" y=\"30\">figure not drawn: {}</text></svg>", size.0, why.replace('<', "&lt;").replace('&', "&amp;")),
-    }
-}
 
 /// Fig. 4.3: the antagonist's mean score over training.
 pub fn training(log: &[LogLine]) -> String {
@@ -136,7 +90,7 @@ pub fn style(selection: &StyleSelection) -> String {
                     Some(k) => format!("characterized-{} ({})", k + 1, d.name),
                     None => d.name.clone(),
                 };
-                let c = if chosen.is_some() { colour(3) } else { colour(7) };
+                let c = if chosen.is_some() { colour(3) } else { RGBColor(127, 127, 127) };
                 let p = (d.components[cx], d.components[cy]);
                 chart.draw_series(std::iter::once(Circle::new(p, if chosen.is_some() { 6 } else { 4 }, c.filled()))).map_err(|e| e.to_string())?;
                 chart.draw_series(std::iter::once(Text::new(label, p, (FONT, 11)))).map_err(|e| e.to_string())?;

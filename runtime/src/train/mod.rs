@@ -291,6 +291,18 @@ pub fn read_log(path: &Path) -> Result<Vec<LogLine>, String> {
     Ok(lines)
 }
 
+/// A stage whose result is kept in `path`: read back if an earlier run finished it (`skipped`
+/// is told), else computed and written.
+fn stage<T: Serialize + for<'de> Deserialize<'de>>(path: &Path, skipped: impl FnOnce(), compute: impl FnOnce() -> Result<T, String>) -> Result<T, String> {
+    if let Some(done) = read_json(path)? {
+        skipped();
+        return Ok(done);
+    }
+    let value = compute()?;
+    write_json_atomic(path, &value)?;
+    Ok(value)
+}
+
 /// A kill can cut the log's last line; cut it off before appending to the log again.
 fn drop_partial_last_line(path: &Path) -> Result<(), String> {
     let bytes = match std::fs::read(path) {
@@ -611,22 +623,16 @@ pub fn train(request: &TrainRequest) -> Result<TrainSummary, String> {
 
     // Tournament: every phase-two defender, and the warm-start, against every phase-two attacker.
     let tournament_path = out.join("tournament.json");
-    let tournament: Tournament = match read_json(&tournament_path)? {
-        Some(t) => {
-            progress.skip(tournament_games);
-            t
-        }
-        None => {
+    let tournament: Tournament = stage(&tournament_path, || progress.skip(tournament_games), || {
+        {
             let started = Instant::now();
             let mut defenders: Vec<(String, GaussianPolicy)> = p2.iter().map(|s| (format!("run-{}", s.run), s.defender.policy.clone())).collect();
             defenders.push(("warm-start".into(), p1.defender.policy.clone()));
             let attackers: Vec<(String, GaussianPolicy)> = p2.iter().map(|s| (format!("run-{}", s.run), s.attacker.policy.clone())).collect();
             let t = tournament(&ctx, &defenders, &attackers)?;
-            let t = Tournament { seconds: started.elapsed().as_secs_f64(), ..t };
-            write_json_atomic(&tournament_path, &t)?;
-            t
+            Ok(Tournament { seconds: started.elapsed().as_secs_f64(), ..t })
         }
-    };
+    })?;
 
     // Selection.
     let candidates: Vec<(String, Vec<[f64; style::FEATURES]>)> = tournament.defenders.iter().filter(|d| d.name != "warm-start").map(|d| (d.name.clone(), d.features.clone())).collect();
@@ -698,12 +704,8 @@ pub fn train(request: &TrainRequest) -> Result<TrainSummary, String> {
 
     // Evaluation against the synthetic attackers, same seeds for every defender.
     let evaluation_path = out.join("evaluation.json");
-    let evaluation: Evaluation = match read_json(&evaluation_path)? {
-        Some(e) => {
-            progress.skip(evaluation_games);
-            e
-        }
-        None => {
+    let evaluation: Evaluation = stage(&evaluation_path, || progress.skip(evaluation_games), || {
+        {
             let started = Instant::now();
             let mut jobs = Vec::new();
             for defender in std::iter::once("heuristic").chain(trained_names()) {
@@ -731,11 +733,9 @@ pub fn train(request: &TrainRequest) -> Result<TrainSummary, String> {
                 },
                 || {},
             )?;
-            let e = Evaluation { rows, seconds: started.elapsed().as_secs_f64() };
-            write_json_atomic(&evaluation_path, &e)?;
-            e
+            Ok(Evaluation { rows, seconds: started.elapsed().as_secs_f64() })
         }
-    };
+    })?;
 
     // Figures and the summary.
     let log = read_log(&ctx.log)?;
@@ -789,7 +789,8 @@ pub struct TournamentDefender {
     pub name: String,
     /// Mean score conceded against each attacker, in `attackers` order.
     pub mean_score: Vec<f64>,
-    /// Per-game features (attacker by attacker, games in seed order).
+    /// Per-game features (attacker by attacker, games in seed order; a game whose bat never
+    /// moved has none and is left out).
     pub features: Vec<[f64; style::FEATURES]>,
 }
 
@@ -826,7 +827,7 @@ fn tournament(ctx: &Ctx<'_>, defenders: &[(String, GaussianPolicy)], attackers: 
             let base = (d * attackers.len() + a) * g_per;
             let slice = &games[base..base + g_per];
             mean_score.push(slice.iter().map(|(s, _)| *s as f64).sum::<f64>() / g_per as f64);
-            features.extend(slice.iter().map(|(_, f)| *f));
+            features.extend(slice.iter().filter_map(|(_, f)| *f));
         }
         out.push(TournamentDefender { name: name.clone(), mean_score, features });
     }

@@ -12,7 +12,6 @@ use fencing_training::{Cache, GaussianPolicy, Step};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::style::StyleAccumulator;
 use crate::game_loop::setup::{simulated_game, SetupError, SimulationSettings, SIMULATION_START_NS};
 use crate::game_loop::{play, GameSummary, SimulatedClock, TickRecord, TickSink};
 
@@ -111,14 +110,15 @@ pub struct GameSink {
     pub cumulative_score: Vec<i64>,
     /// Attacker's and defender's shaping distances per loop tick, m.
     pub shaping: Vec<(f64, f64)>,
-    /// The robot bat's trajectory features.
-    pub style: StyleAccumulator,
+    /// The robot bat's centre per loop tick: (s, m).
+    pub trajectory: Vec<(f64, [f64; 3])>,
+    tick_s: f64,
 }
 
 impl GameSink {
     /// A sink for a game of at most `capacity` ticks, counting into `ticks`.
     pub fn new(arena: Arena, tick_s: f64, capacity: usize, ticks: Arc<AtomicU32>) -> Self {
-        Self { arena, ticks, cumulative_score: Vec::with_capacity(capacity), shaping: Vec::with_capacity(capacity), style: StyleAccumulator::new(tick_s) }
+        Self { arena, ticks, cumulative_score: Vec::with_capacity(capacity), shaping: Vec::with_capacity(capacity), trajectory: Vec::with_capacity(capacity), tick_s }
     }
 }
 
@@ -126,7 +126,8 @@ impl TickSink for GameSink {
     fn accept(&mut self, record: &TickRecord) {
         self.cumulative_score.push(record.frame.score);
         self.shaping.push(shaping_distances(&self.arena, record));
-        self.style.push(record.frame.defender.ends.centre());
+        let c = record.frame.defender.ends.centre();
+        self.trajectory.push((f64::from(record.loop_tick) * self.tick_s, [f64::from(c.x), f64::from(c.y), f64::from(c.z)]));
         self.ticks.fetch_add(1, Ordering::Relaxed);
     }
 }
@@ -150,8 +151,8 @@ pub struct PlayedGame {
     pub summary: GameSummary,
     /// The learner's decisions with their rewards (empty without a learner).
     pub steps: Vec<Step>,
-    /// The robot bat's trajectory features.
-    pub style: [f64; super::style::FEATURES],
+    /// The robot bat's eight trajectory features (None: too short, or a bat that never moved).
+    pub style: Option<[f64; super::style::FEATURES]>,
 }
 
 /// Play one game of `matchup` with `seed`.
@@ -182,7 +183,8 @@ pub fn play_game(settings: &SimulationSettings, matchup: &Matchup, seed: u64) ->
         Some(role) => rewards(decisions, &sink, role, matchup.shaping_weight),
         None => Vec::new(),
     };
-    Ok(PlayedGame { summary, steps, style: sink.style.features() })
+    let style = fencing_study::report::features::features(&sink.trajectory).map(|f| f.0);
+    Ok(PlayedGame { summary, steps, style })
 }
 
 /// Give each decision its reward: the change of the official score from the tick it was taken

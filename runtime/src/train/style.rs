@@ -1,19 +1,7 @@
-//! Gameplay style (section 4.3.3): eight features of the robot bat's trajectory per game, a
-//! defender's style as their mean over its tournament games, PCA on the styles, and the choice
-//! of the three most distinct defenders.
-//!
-//! The features, of the bat centre's path sampled every tick (finite differences at 100 Hz):
-//!
-//! | # | feature | unit |
-//! |---|---|---|
-//! | 0–2 | total displacement change on x, y, z: Σ\|Δx\|, Σ\|Δy\|, Σ\|Δz\| | m |
-//! | 3 | average velocity: mean \|v\| | m/s |
-//! | 4 | average acceleration: mean \|a\| | m/s² |
-//! | 5 | average jerk: mean \|j\| | m/s³ |
-//! | 6 | total kinetic energy per kilogram: Σ ½\|v\|² over the ticks | J/kg |
-//! | 7 | smoothness: log dimensionless jerk, −ln(T³/v_peak² · ∫\|j\|² dt) (Balasubramanian et al. 2015; higher is smoother) | 1 |
-//!
-//! The seed names the features but not their formulas; these are the plain readings.
+//! Gameplay style (section 4.3.3): a defender's style is the mean of the eight trajectory
+//! features of the robot bat over its tournament games (the study report's own definitions,
+//! `fencing_study::report::features`, so that a trained defender's style and a recorded game's
+//! are the same numbers), PCA on the styles, and the choice of the three most distinct.
 //!
 //! "Most distinct": PCA of the standardised styles (the features are in different units),
 //! three components kept (the seed: "less than 2 % information loss"), and the three defenders
@@ -21,124 +9,15 @@
 //! larger sum of the three distances). A defender's own spread is the largest distance between
 //! the projections of its style measured on disjoint blocks of its games (different seeds).
 
-use fencing_game::Vec3;
+use fencing_study::report::features::FEATURE_NAMES;
 use fencing_study::stats::pca::{pca, PcaScaling};
 use serde::Serialize;
 
 /// Number of style features.
 pub const FEATURES: usize = 8;
 
-/// The features' names, in order.
-pub const FEATURE_NAMES: [&str; FEATURES] = [
-    "displacement_x_m",
-    "displacement_y_m",
-    "displacement_z_m",
-    "mean_speed_mps",
-    "mean_acceleration_mps2",
-    "mean_jerk_mps3",
-    "kinetic_energy_j_per_kg",
-    "log_dimensionless_jerk",
-];
-
 /// Components kept.
 pub const COMPONENTS: usize = 3;
-
-/// Accumulates the features over a game, one position per tick, without storing the path.
-#[derive(Debug, Clone)]
-pub struct StyleAccumulator {
-    dt: f64,
-    previous: Option<[f64; 3]>,
-    velocity: Option<[f64; 3]>,
-    acceleration: Option<[f64; 3]>,
-    ticks: u64,
-    displacement: [f64; 3],
-    speed: (f64, u64),
-    accel: (f64, u64),
-    jerk: (f64, u64),
-    jerk_squared_dt: f64,
-    kinetic: f64,
-    peak_speed: f64,
-}
-
-fn norm(v: [f64; 3]) -> f64 {
-    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
-}
-
-fn diff(a: [f64; 3], b: [f64; 3], dt: f64) -> [f64; 3] {
-    [(a[0] - b[0]) / dt, (a[1] - b[1]) / dt, (a[2] - b[2]) / dt]
-}
-
-impl StyleAccumulator {
-    /// For positions sampled every `dt` s.
-    pub fn new(dt: f64) -> Self {
-        Self {
-            dt,
-            previous: None,
-            velocity: None,
-            acceleration: None,
-            ticks: 0,
-            displacement: [0.0; 3],
-            speed: (0.0, 0),
-            accel: (0.0, 0),
-            jerk: (0.0, 0),
-            jerk_squared_dt: 0.0,
-            kinetic: 0.0,
-            peak_speed: 0.0,
-        }
-    }
-
-    /// The next position, m. Non-finite positions are skipped (they carry no motion).
-    pub fn push(&mut self, p: Vec3) {
-        let p = [f64::from(p.x), f64::from(p.y), f64::from(p.z)];
-        if p.iter().any(|x| !x.is_finite()) {
-            return;
-        }
-        self.ticks += 1;
-        if let Some(q) = self.previous {
-            for k in 0..3 {
-                self.displacement[k] += (p[k] - q[k]).abs();
-            }
-            let v = diff(p, q, self.dt);
-            let s = norm(v);
-            self.speed = (self.speed.0 + s, self.speed.1 + 1);
-            self.kinetic += 0.5 * s * s;
-            self.peak_speed = self.peak_speed.max(s);
-            if let Some(u) = self.velocity {
-                let a = diff(v, u, self.dt);
-                self.accel = (self.accel.0 + norm(a), self.accel.1 + 1);
-                if let Some(b) = self.acceleration {
-                    let j = norm(diff(a, b, self.dt));
-                    self.jerk = (self.jerk.0 + j, self.jerk.1 + 1);
-                    self.jerk_squared_dt += j * j * self.dt;
-                }
-                self.acceleration = Some(a);
-            }
-            self.velocity = Some(v);
-        }
-        self.previous = Some(p);
-    }
-
-    /// The eight features (zeros where the path is too short to have them).
-    pub fn features(&self) -> [f64; FEATURES] {
-        let mean = |(s, n): (f64, u64)| if n > 0 { s / n as f64 } else { 0.0 };
-        let duration = self.ticks.saturating_sub(1) as f64 * self.dt;
-        let ldlj = if self.peak_speed > 1e-9 && self.jerk_squared_dt > 0.0 {
-            -(duration.powi(3) / (self.peak_speed * self.peak_speed) * self.jerk_squared_dt).ln()
-        } else {
-            0.0
-        };
-        [
-            self.displacement[0],
-            self.displacement[1],
-            self.displacement[2],
-            mean(self.speed),
-            mean(self.accel),
-            mean(self.jerk),
-            self.kinetic,
-            ldlj,
-        ]
-    }
-}
 
 /// The mean of per-game feature vectors.
 pub fn mean_style(games: &[[f64; FEATURES]]) -> [f64; FEATURES] {
@@ -309,37 +188,6 @@ pub fn select(candidates: &[(String, Vec<[f64; FEATURES]>)], others: &[(String, 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A bat centre moving at constant speed along x: displacement = speed × time on x only,
-    /// zero acceleration and jerk, kinetic energy Σ ½v².
-    #[test]
-    fn constant_velocity_features() {
-        let mut acc = StyleAccumulator::new(0.01);
-        for k in 0..101 {
-            acc.push(Vec3::new(0.02 * k as f32, 1.0, 0.5));
-        }
-        let f = acc.features();
-        assert!((f[0] - 2.0).abs() < 1e-5, "{f:?}");
-        assert!(f[1].abs() < 1e-9 && f[2].abs() < 1e-9);
-        assert!((f[3] - 2.0).abs() < 1e-3);
-        assert!(f[4] < 1e-2 && f[5] < 1.0, "{f:?}");
-        assert!((f[6] - 100.0 * 0.5 * 4.0).abs() < 0.1);
-    }
-
-    /// A smooth minimum-jerk reach is smoother (higher LDLJ) than the same reach with a tremor.
-    #[test]
-    fn smoothness_orders_paths() {
-        let path = |tremor: f32| {
-            let mut acc = StyleAccumulator::new(0.01);
-            for k in 0..=100 {
-                let s = k as f32 / 100.0;
-                let x = 0.5 * (10.0 * s.powi(3) - 15.0 * s.powi(4) + 6.0 * s.powi(5));
-                acc.push(Vec3::new(x + tremor * (k as f32 * 1.3).sin(), 0.0, 0.0));
-            }
-            acc.features()[7]
-        };
-        assert!(path(0.0) > path(0.005) + 1.0, "{} vs {}", path(0.0), path(0.005));
-    }
 
     /// Three clusters of defenders: the selection takes one from each, and they are further
     /// apart than any defender's own spread.

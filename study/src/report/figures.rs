@@ -10,29 +10,34 @@ use plotters::prelude::*;
 use super::study_one::{HrGroup, ParticipantSpread, PolicyScores, RankStat, RobotStyle};
 use super::study_two::PolicyScore;
 
-type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+/// A figure's drawing area.
+pub type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 type Res = Result<(), String>;
 
 fn e<E: std::fmt::Display>(x: E) -> String {
     x.to_string()
 }
 
-const FONT: &str = "sans-serif";
+/// The font family every figure names (the viewer picks the face).
+pub const FONT: &str = "sans-serif";
 
-fn colour(i: usize) -> RGBColor {
-    const C: [RGBColor; 6] = [
+/// The `i`-th colour of the figures' palette (matplotlib's tab10 without its grey).
+pub fn colour(i: usize) -> RGBColor {
+    const C: [RGBColor; 8] = [
         RGBColor(31, 119, 180),
         RGBColor(255, 127, 14),
         RGBColor(44, 160, 44),
         RGBColor(214, 39, 40),
         RGBColor(148, 103, 189),
         RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+        RGBColor(188, 189, 34),
     ];
     C[i % C.len()]
 }
 
-/// Draw into an SVG string of `size`; an empty data set gives a figure that says so.
-fn svg(size: (u32, u32), draw: impl FnOnce(&Area<'_>) -> Res) -> String {
+/// Draw into an SVG string of `size`; a drawing that fails gives a figure that says why.
+pub fn svg(size: (u32, u32), draw: impl FnOnce(&Area<'_>) -> Res) -> String {
     let mut out = String::new();
     let result = {
         let root = SVGBackend::with_string(&mut out, size).into_drawing_area();
@@ -62,7 +67,8 @@ fn error_bar(x: f64, lo: f64, hi: f64, cap: f64, c: RGBColor) -> [PathElement<(f
     ]
 }
 
-fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+/// An axis range covering the finite `values` with 8 % padding ((0, 1) for none).
+pub fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for v in values.filter(|v| v.is_finite()) {
         lo = lo.min(v);

@@ -18,7 +18,7 @@
 pub mod bench;
 pub mod data;
 pub mod features;
-mod figures;
+pub mod figures;
 pub mod html;
 pub mod prepare;
 pub mod study_one;
