@@ -60,7 +60,7 @@ pub fn onnx_bytes(policy: &GaussianPolicy, role: Role, name: &str, extra: &[(Str
     let mut nodes = Vec::new();
     let mut initializer = Vec::new();
     let mut current = "obs".to_owned();
-    let scaled = policy.gain.iter().any(|g| (g - 1.0).abs() > 0.0);
+    let scaled = policy.gain.iter().any(|&g| g != 1.0);
     for l in 0..net.layers() {
         let (w, b) = net.layer(l);
         let (n_in, n_out) = (net.sizes[l], net.sizes[l + 1]);

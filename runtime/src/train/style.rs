@@ -14,7 +14,7 @@ use fencing_study::stats::pca::{pca, PcaScaling};
 use serde::Serialize;
 
 /// Number of style features.
-pub const FEATURES: usize = 8;
+pub const FEATURES: usize = FEATURE_NAMES.len();
 
 /// Components kept.
 pub const COMPONENTS: usize = 3;
