@@ -113,10 +113,13 @@ pub struct Library {
     dir: Option<PathBuf>,
     manifest_path: PathBuf,
     entries: Vec<LibraryEntry>,
+    /// The population the built-in `person` is drawn from.
+    person_population: PersonPopulation,
 }
 
-/// The built-in attacker name of the person model ([`PersonModel`], drawn from the default
-/// [`PersonPopulation`]; traits from the first reset's seed).
+/// The built-in attacker name of the person model ([`PersonModel`], drawn from the library's
+/// [`PersonPopulation`], by default the calibrated one, [`PersonPopulation::fitted`]; traits
+/// from the first reset's seed).
 pub const PERSON: &str = "person";
 
 const SHIPPED_MANIFEST: &str = include_str!("../library/manifest.toml");
@@ -166,7 +169,19 @@ impl Library {
                 }
             }
         }
-        Ok(Library { dir, manifest_path: path.to_owned(), entries: manifest.policy })
+        Ok(Library { dir, manifest_path: path.to_owned(), entries: manifest.policy, person_population: PersonPopulation::fitted() })
+    }
+
+    /// The same library with the built-in `person` drawn from `population` (a calibration's
+    /// candidate, or a population file given on the command line).
+    pub fn with_person_population(mut self, population: PersonPopulation) -> Library {
+        self.person_population = population;
+        self
+    }
+
+    /// The population the built-in `person` is drawn from.
+    pub fn person_population(&self) -> &PersonPopulation {
+        &self.person_population
     }
 
     /// Every entry.
@@ -196,7 +211,7 @@ impl Library {
         match e.kind {
             EntryKind::Builtin => Ok(match role {
                 Role::Defender => Box::new(HeuristicDefender::new(HeuristicConfig::default())),
-                Role::Attacker if name == PERSON => Box::new(PersonModel::new(arena, &PersonPopulation::default(), tick_s)),
+                Role::Attacker if name == PERSON => Box::new(PersonModel::new(arena, &self.person_population, tick_s)),
                 Role::Attacker => {
                     let strategy: Strategy = name.parse().map_err(|reason| LibraryError::Entry { path: self.manifest_path.clone(), name: name.into(), reason })?;
                     Box::new(SyntheticPlayer::new(strategy, arena, HumanMotion::default(), tick_s))

@@ -28,6 +28,8 @@ pub mod bench;
 pub mod bench_game;
 pub mod bench_tracking;
 pub mod bounds;
+pub mod calibration;
+pub mod cma_es;
 pub mod config;
 pub mod controller;
 pub mod game_loop;

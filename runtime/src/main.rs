@@ -47,6 +47,9 @@ enum Command {
     Train(cli::train::Args),
     /// Inspect policies: validate an ONNX file, or list the policy library.
     Policy(cli::policy::Args),
+    /// Fit the person model's population to the seed's study two against the heuristic
+    /// (CMA-ES; resumes an interrupted run in the same --out).
+    CalibratePerson(cli::calibrate_person::Args),
 }
 
 fn main() -> ExitCode {
@@ -56,6 +59,7 @@ fn main() -> ExitCode {
         Command::Track(args) => cli::track::run(args),
         Command::Rescore(args) => cli::rescore::run(args),
         Command::Simulate(args) => cli::simulate::run(args),
+        Command::CalibratePerson(args) => cli::calibrate_person::run(args),
         Command::Session(args) => cli::session::run(args),
         Command::Report(args) => cli::report::run(args),
         Command::Export(args) => cli::export::run(args),

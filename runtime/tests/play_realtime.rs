@@ -28,7 +28,7 @@ fn play_runs_against_a_tracker_in_another_process() {
     assert_eq!(v["tracker_lost"], 0, "no sample lost at 250 Hz");
     assert!(v["lateness"]["median_us"].is_number() && v["lateness"]["p99_us"].is_number());
     assert!(v["missed_deadlines"].is_number());
-    assert_eq!(v["game"]["attacker"], "person");
+    assert_eq!(v["game"]["attacker"], "participant");
     assert_eq!(v["audio"]["dropped"], 0);
     assert!(std::fs::metadata(&wav).unwrap().len() > 44, "the cue track was written");
 }

@@ -196,7 +196,8 @@ pub struct Protocol {
     pub sections: Vec<SectionSpec>,
     /// Asked after the last section.
     pub end_questionnaires: Vec<QuestionnaireKind>,
-    /// Strategies the synthetic participant may play in testing mode (empty: all).
+    /// Synthetic attackers the synthetic participant plays as in testing mode (empty: the person
+    /// model).
     pub testing_strategies: Vec<String>,
 }
 
@@ -334,7 +335,9 @@ impl Protocol {
         }
         let mut testing_strategies = Vec::new();
         for s in &file.testing.strategies {
-            Strategy::from_str(s.get_ref()).map_err(|e| at(s.span(), e))?;
+            if s.get_ref() != fencing_policies::library::PERSON {
+                Strategy::from_str(s.get_ref()).map_err(|e| at(s.span(), format!("{e} (or `person`, the person model)")))?;
+            }
             testing_strategies.push(s.get_ref().clone());
         }
         let practice_policy = file

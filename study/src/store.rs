@@ -90,7 +90,7 @@ CREATE TABLE games (
     order_in_session INTEGER NOT NULL,      -- from 1
     attempt         INTEGER NOT NULL,       -- 1, then 2, … for a replayed game
     policy          TEXT NOT NULL,
-    attacker        TEXT NOT NULL,          -- 'person' or a synthetic strategy
+    attacker        TEXT NOT NULL,          -- 'participant' (a real one) or a synthetic attacker
     seed            INTEGER NOT NULL,
     speed_scale     REAL NOT NULL,
     status          TEXT NOT NULL CHECK (status IN ('started', 'completed', 'aborted')),

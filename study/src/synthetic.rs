@@ -1,5 +1,7 @@
-//! The synthetic participant of testing mode: plays through a synthetic attacker strategy and
-//! answers every questionnaire plausibly, seeded, through the same validating door as a person.
+//! The synthetic participant of testing mode: plays as the policy library's person model (one
+//! person for the whole session, drawn from the session's seed, learning and tiring from game to
+//! game) unless the protocol names other synthetic attackers, and answers every questionnaire
+//! plausibly, seeded, through the same validating door as a person.
 //!
 //! Its answers follow what happened to it, so that analyses of a synthetic data set have
 //! something to find: a latent acceptance of competitive robots (drawn per participant) sets the
@@ -13,6 +15,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use fencing_policies::attackers::Strategy;
+use fencing_policies::library::PERSON;
 
 use crate::questionnaire::{FormAnswers, ItemKind, Questionnaire, QuestionnaireKind, OTHERS};
 use crate::session::respondent::{Respondent, SessionHistory};
@@ -34,16 +37,12 @@ pub struct SyntheticParticipant {
 }
 
 impl SyntheticParticipant {
-    /// A participant drawn from `seed`, playing among `strategies` (empty: every strategy but
-    /// `idle`).
+    /// A participant drawn from `seed`, playing among the synthetic attackers `strategies`
+    /// (empty: the person model alone, [`PERSON`]).
     pub fn new(seed: u64, strategies: &[String]) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5359_4e54_4845_5449);
         let strategies = if strategies.is_empty() {
-            Strategy::ALL
-                .iter()
-                .filter(|s| **s != Strategy::Idle)
-                .map(|s| s.name().to_owned())
-                .collect()
+            vec![PERSON.to_owned()]
         } else {
             strategies.to_vec()
         };

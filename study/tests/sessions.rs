@@ -65,7 +65,7 @@ fn a_synthetic_session_runs_the_whole_demo_protocol_and_stores_everything() {
         .all(|r| !r.record && r.speed_scale < 1.0));
     assert!(player.played[2..]
         .iter()
-        .all(|r| r.record && r.attacker != "person"));
+        .all(|r| r.record && r.attacker != "participant"));
     assert_eq!(count(&store, "SELECT COUNT(*) FROM games"), 6);
     assert_eq!(count(&store, "SELECT COUNT(*) FROM games WHERE status = 'completed' AND ticks = 2000 AND round_complete = 1"), 6);
     assert_eq!(count(&store, "SELECT COUNT(*) FROM frames"), 6 * 2000);
@@ -492,7 +492,7 @@ fn a_person_session_waits_for_answers_that_the_runner_validates() {
         "{:?}",
         report.status
     );
-    assert!(player.played.iter().all(|r| r.attacker == "person"));
+    assert!(player.played.iter().all(|r| r.attacker == "participant"));
     let q = runner.awaited_questionnaire().unwrap().clone();
     assert_eq!(q.id, "section-1/adjective-checklist");
 

@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use fencing_policies::attackers::PersonPopulation;
 use fencing_runtime::config;
 use fencing_runtime::game_loop::setup::SimulationSettings;
 use fencing_runtime::robot::{ContactModel, PlantKind};
@@ -13,7 +14,7 @@ pub struct Args {
     /// The defender's library name.
     #[arg(long, default_value = "heuristic")]
     defender: String,
-    /// The attacker's library name (stab, slash, feint, evasive, idle, random).
+    /// The attacker's library name (person, stab, slash, feint, evasive, idle, random).
     #[arg(long, default_value = "stab")]
     attacker: String,
     /// How many games.
@@ -44,6 +45,11 @@ pub struct Args {
     /// (rapier's multibody, the reference).
     #[arg(long, value_enum, default_value_t = PlantKind::Chain)]
     plant: PlantKind,
+    /// Draw the `person` attacker from this population file (TOML, the fields of
+    /// `PersonPopulation`; default: the calibrated population shipped in
+    /// policies/library/person-population.toml).
+    #[arg(long)]
+    person_population: Option<PathBuf>,
     /// Let the bats pass through each other in the plant (they only score touches), as the
     /// simulation did before the bats collided.
     #[arg(long)]
@@ -54,13 +60,16 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<(), String> {
-    let Args { defender, attacker, games, seed, arena, rules, library, speed_scale, wav_dir, rrd_dir, plant, no_bat_contact, json } = args;
+    let Args { defender, attacker, games, seed, arena, rules, library, speed_scale, wav_dir, rrd_dir, plant, person_population, no_bat_contact, json } = args;
     for dir in wav_dir.iter().chain(rrd_dir.iter()) {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
     }
     let arena = config::load_arena(arena.as_deref()).map_err(|e| e.to_string())?;
     let rules = config::load_rules(rules.as_deref()).map_err(|e| e.to_string())?;
-    let library = super::library(library)?;
+    let mut library = super::library(library)?;
+    if let Some(path) = person_population {
+        library = library.with_person_population(PersonPopulation::load(&path).map_err(|e| e.to_string())?);
+    }
     if !(speed_scale.is_finite() && speed_scale > 0.0 && speed_scale <= 1.0) {
         return Err(format!("--speed-scale {speed_scale}: must be in (0, 1]"));
     }

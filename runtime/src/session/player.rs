@@ -17,7 +17,7 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 use fencing_policies::{Library, LibraryError, Policy, Role};
-use fencing_study::session::{GameError, GamePlayer, GameRequest, Lateness, PlayedGame, SessionLive, PERSON};
+use fencing_study::session::{GameError, GamePlayer, GameRequest, Lateness, PlayedGame, SessionLive, PARTICIPANT};
 
 use crate::controller::{ArmConfig, ArmMode, DefenderArm};
 use crate::game_loop::setup::{simulated_game, SimulationSettings, SIMULATION_START_NS};
@@ -107,7 +107,7 @@ fn library_error(e: LibraryError, name: &str, role: Role) -> GameError {
 
 impl GamePlayer for SimulatedGamePlayer {
     fn play(&mut self, request: &GameRequest) -> Result<PlayedGame, GameError> {
-        if request.attacker == PERSON {
+        if request.attacker == PARTICIPANT {
             return Err(GameError::Failed(
                 "this session plays simulated games; a real participant needs `fencing play` against the tracker".into(),
             ));
@@ -166,7 +166,7 @@ impl TrackedGamePlayer {
 
 impl GamePlayer for TrackedGamePlayer {
     fn play(&mut self, request: &GameRequest) -> Result<PlayedGame, GameError> {
-        if request.attacker != PERSON {
+        if request.attacker != PARTICIPANT {
             return Err(GameError::Failed(format!("this session plays against a person on the tracker; attacker `{}` is a synthetic player (use --synthetic)", request.attacker)));
         }
         if !(request.speed_scale.is_finite() && request.speed_scale > 0.0 && request.speed_scale <= 1.0) {

@@ -6,15 +6,16 @@
 use fencing_game::{Frame, RoundSummary};
 use serde::{Deserialize, Serialize};
 
-/// The attacker name of a real person holding the bat.
-pub const PERSON: &str = "person";
+/// The attacker name of a real participant holding the bat (on the tracker). (It was `person`
+/// until the person model, a synthetic attacker, took that name in the policy library.)
+pub const PARTICIPANT: &str = "participant";
 
 /// What the session asks the game loop to play.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GameRequest {
     /// The robot's policy, a name in the policy library (`heuristic`, `warm-start`, …).
     pub policy: String,
-    /// Who holds the other bat: [`PERSON`], or a synthetic strategy (`stab`, `slash`, …).
+    /// Who holds the other bat: [`PARTICIPANT`], or a synthetic attacker (`person`, `stab`, …).
     pub attacker: String,
     /// Seeds everything random in the game.
     pub seed: u64,
@@ -64,7 +65,7 @@ pub enum GameError {
     #[error("policy `{0}` is not in the policy library")]
     UnknownPolicy(String),
     /// No such attacker.
-    #[error("attacker `{0}` is neither `person` nor a synthetic strategy")]
+    #[error("attacker `{0}` is neither `participant` nor a synthetic attacker")]
     UnknownAttacker(String),
     /// Anything else, said.
     #[error("the game could not be played: {0}")]

@@ -35,7 +35,7 @@ use crate::store::{
 
 pub use crate::synthetic::SyntheticParticipant;
 pub use commands::{Checkpoint, Command, CommandSource, ConsoleClosed, ScriptedCommands};
-pub use game::{GameError, GamePlayer, GameRequest, Lateness, PlayedGame, PERSON};
+pub use game::{GameError, GamePlayer, GameRequest, Lateness, PlayedGame, PARTICIPANT};
 pub use live::{GaugeReading, LiveGauges, SessionLive, SessionView};
 pub use respondent::{Respondent, SectionHistory, SessionHistory};
 
@@ -202,7 +202,7 @@ pub struct Person;
 
 impl Respondent for Person {
     fn attacker(&mut self, _section: Option<usize>, _game_index: u32) -> String {
-        PERSON.to_owned()
+        PARTICIPANT.to_owned()
     }
     fn answer(&mut self, _q: &Questionnaire, _history: &SessionHistory) -> Option<FormAnswers> {
         None

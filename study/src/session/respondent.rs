@@ -37,8 +37,8 @@ pub struct SessionHistory {
 
 /// The participant's side: who holds the bat, and answers when no web page is there.
 pub trait Respondent {
-    /// The attacker for a game: [`PERSON`](super::PERSON) for a real participant, a strategy
-    /// for a synthetic one.
+    /// The attacker for a game: [`PARTICIPANT`](super::PARTICIPANT) for a real participant, a
+    /// synthetic attacker of the policy library for a synthetic one.
     fn attacker(&mut self, section: Option<usize>, game_index: u32) -> String;
     /// Answers to a questionnaire as a form would post them; `None` if they come some other way
     /// (the web page calls

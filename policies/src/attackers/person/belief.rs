@@ -5,8 +5,12 @@
 //! a guess and corrects it after each attack, a delta rule on the evidence (ours):
 //!
 //! - **hit** (a tone was heard during the attack): the centre lies within a radius of the bat
-//!   points where the tone sounded; the belief moves toward the region consistent with them
-//!   (their mean, plus the belief's own offset from it cut to half a radius);
+//!   points where the tone sounded; a belief farther than that from their mean moves toward the
+//!   nearest point that is not (a projection onto the consistent ball), and a belief already
+//!   consistent with them stays. (Pulling the belief to within half a radius of the mean, as it
+//!   first did, dragged it toward the person: tones mostly sound as the bat crosses the near
+//!   surface, and the belief crept 13 cm toward the person over three games, each game's strikes
+//!   aimed shallower than the last, and the scores fell game by game.)
 //! - **miss** (no tone, though the bat was where the belief puts the inside): the centre is not
 //!   there; the belief moves away from those points, to a radius beyond them, and the next aim
 //!   is spread wider (a search that widens with each consecutive miss).
@@ -54,7 +58,7 @@ impl TargetBelief {
         let hit = self.in_n > 0;
         if hit {
             let m = self.in_sum / self.in_n as f32;
-            let consistent = m + (self.centre_m - m).clamp_length_max(0.5 * radius_m);
+            let consistent = m + (self.centre_m - m).clamp_length_max(radius_m);
             self.centre_m += (consistent - self.centre_m) * rate;
             self.misses = 0;
             self.hits_total += 1;
@@ -82,5 +86,53 @@ impl TargetBelief {
     /// and lures were nowhere near it.)
     pub fn search_radius_m(&self, radius_m: f32) -> f32 {
         (self.misses as f32 * 0.5 * radius_m).min(0.75 * radius_m)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const R: f32 = 0.15;
+
+    fn centre() -> Vec3 {
+        Vec3::new(0.75, -0.10, 1.10)
+    }
+
+    #[test]
+    fn tones_at_the_near_surface_leave_a_right_belief_where_it_is() {
+        // Tones heard as the bat crosses the surface on the person's side (+x): a belief at the
+        // true centre is consistent with every one of them and must not creep toward the person.
+        let mut b = TargetBelief::new(centre());
+        for _ in 0..50 {
+            b.note_in(centre() + Vec3::X * 0.14);
+            assert!(b.conclude(true, 0.5, R));
+        }
+        assert!((b.centre_m - centre()).length() < 1e-6, "{:?}", b.centre_m - centre());
+    }
+
+    #[test]
+    fn a_belief_the_tones_contradict_moves_until_they_do_not() {
+        // Believed 30 cm behind the target; the tones sound 10 cm in front of the centre. The
+        // belief ends a radius from the tone points (5 cm from the truth), no farther, no nearer.
+        let mut b = TargetBelief::new(centre() - Vec3::X * 0.30);
+        for _ in 0..60 {
+            b.note_in(centre() + Vec3::X * 0.10);
+            b.conclude(true, 0.5, R);
+        }
+        let from_tones = (b.centre_m - (centre() + Vec3::X * 0.10)).length();
+        assert!((from_tones - R).abs() < 1e-3, "{from_tones}");
+        assert!((b.centre_m - centre()).length() < 0.05 + 1e-3);
+    }
+
+    #[test]
+    fn silence_where_the_belief_puts_the_inside_pushes_it_away() {
+        let wrong = centre() + Vec3::Y * 0.2;
+        let mut b = TargetBelief::new(wrong);
+        b.note_silent(wrong + Vec3::Y * 0.02);
+        assert!(!b.conclude(true, 1.0, R));
+        assert!((b.centre_m - (wrong + Vec3::Y * 0.02)).length() >= R - 1e-5, "moved a radius off the silent point");
+        assert_eq!(b.misses, 1);
+        assert!(b.search_radius_m(R) > 0.0, "and the next aim is spread wider");
     }
 }

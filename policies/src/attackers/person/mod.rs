@@ -74,6 +74,26 @@ pub const LURE_MIN_S: f32 = 0.4;
 /// The longest lure, seconds: a robot that does not follow the bait by then will not (ours).
 pub const LURE_MAX_S: f32 = 2.0;
 
+/// How much more margin (seconds) the person demands of an opening after an attack that was
+/// touched in the target, per unit learning rate; and how much less after one that scored
+/// untouched (ours). The person starts as cautious as its aggression says and learns over the
+/// session how close to the robot's bat it can afford to go: the seed's participants scored
+/// more the more games they had played (30 points a game, study two).
+pub const MARGIN_UP_S: f32 = 0.10;
+/// See [`MARGIN_UP_S`].
+pub const MARGIN_DOWN_S: f32 = 0.05;
+/// The range the learned hold stays in, seconds (ours).
+pub const HOLD_RANGE_S: (f32, f32) = (0.05, 3.0);
+/// After a hold that ended untouched, the person tries a hold this much longer, as a fraction,
+/// per unit learning rate (ours).
+pub const HOLD_LENGTHEN: f32 = 0.25;
+/// After a touch in the target, the person aims its hold at this fraction of the time it was in
+/// before the touch (ours).
+pub const HOLD_BEFORE_TOUCH: f32 = 0.7;
+
+/// The range the learned margin offset stays in, seconds (ours).
+pub const MARGIN_BIAS_RANGE_S: (f32, f32) = (-0.3, 0.4);
+
 fn lerp(a: f32, b: f32, t: f32) -> f32 {
     a + (b - a) * t.clamp(0.0, 1.0)
 }
@@ -107,6 +127,13 @@ struct Episode {
     start_s: f32,
     points: i32,
     attacked: bool,
+    /// Whether the penalty tone was heard during the turn.
+    penalised: bool,
+    /// When the strike arrived in the target (the hold began).
+    arrived_s: Option<f32>,
+    /// How long after the hold began the first touch there was (from the penalty tone, less
+    /// the auditory delay).
+    touched_after_s: Option<f32>,
     feinted: bool,
     /// The side the robot's bat was lured to, once the lure is over: the strike then goes in
     /// from the far side.
@@ -147,6 +174,12 @@ pub struct PersonSession {
     pub values: TacticValues,
     /// The person's estimate of the robot's bat speed, m/s.
     pub robot_speed_estimate_mps: f32,
+    /// The margin the person has learned to demand of an opening beyond its aggression's,
+    /// seconds (negative: bolder).
+    pub margin_bias_s: f32,
+    /// How long the person means to stay in the target once in, seconds: learned from when the
+    /// robot's bat caught it (the robot's timing).
+    pub hold_s: f32,
 }
 
 /// The person model. See the module documentation.
@@ -168,6 +201,8 @@ pub struct PersonModel {
     belief: TargetBelief,
     values: TacticValues,
     robot_speed_mps: f32,
+    margin_bias_s: f32,
+    hold_s: f32,
     t_s: f32,
     acts: u64,
     vision: Vision,
@@ -191,7 +226,7 @@ impl PersonModel {
         let body = PersonBody::for_arena(arena);
         let guard = body.guard.ends(body.bat_length_m);
         let seen = Seen { robot: guard, robot_tip_v: Vec3::ZERO, robot_grip_v: Vec3::ZERO, own: guard };
-        let episode = Episode { tactic: Tactic::Stab, side: 0, start_s: 0.0, points: 0, attacked: false, feinted: false, lured: None, ended_s: None, search_m: Vec3::ZERO };
+        let episode = Episode { tactic: Tactic::Stab, side: 0, start_s: 0.0, points: 0, attacked: false, penalised: false, arrived_s: None, touched_after_s: None, feinted: false, lured: None, ended_s: None, search_m: Vec3::ZERO };
         Self {
             population: *population,
             given_traits: None,
@@ -209,6 +244,8 @@ impl PersonModel {
             belief: TargetBelief::new(arena.target.centre_m),
             values: TacticValues::new(placeholder.tactic_prior_points_per_s),
             robot_speed_mps: placeholder.robot_speed_prior_mps,
+            margin_bias_s: 0.0,
+            hold_s: placeholder.hold_prior_s,
             t_s: 0.0,
             acts: 0,
             vision: Vision::new(seen),
@@ -246,6 +283,8 @@ impl PersonModel {
             belief_error_m: self.belief.centre_m - self.centre_m,
             values: self.values,
             robot_speed_estimate_mps: self.robot_speed_mps,
+            margin_bias_s: self.margin_bias_s,
+            hold_s: self.hold_s,
         }
     }
 
@@ -310,7 +349,7 @@ impl PersonModel {
         let spread = self.belief.search_radius_m(self.radius_m);
         let n = Normal::new(0.0f32, spread.max(1e-6)).unwrap_or_else(|_| Normal::new(0.0, 1e-6).expect("valid"));
         let search_m = if spread > 0.0 { Vec3::new(n.sample(&mut self.rng), n.sample(&mut self.rng), n.sample(&mut self.rng)) } else { Vec3::ZERO };
-        self.episode = Episode { tactic, side: 0, start_s: self.t_s, points: 0, attacked: false, feinted: false, lured: None, ended_s: None, search_m };
+        self.episode = Episode { tactic, side: 0, start_s: self.t_s, points: 0, attacked: false, penalised: false, arrived_s: None, touched_after_s: None, feinted: false, lured: None, ended_s: None, search_m };
     }
 
     fn conclude_episode(&mut self) {
@@ -322,6 +361,25 @@ impl PersonModel {
         // hovering through whole games, 0 scoring ticks.)
         if e.attacked || e.points != 0 {
             self.values.update(e.tactic, e.attacked.then_some(e.side), rate, self.tr.learning_rate);
+        }
+        if e.attacked {
+            let step = if e.penalised {
+                MARGIN_UP_S
+            } else if e.points > 0 {
+                -MARGIN_DOWN_S
+            } else {
+                0.0
+            };
+            self.margin_bias_s = (self.margin_bias_s + self.tr.learning_rate * step).clamp(MARGIN_BIAS_RANGE_S.0, MARGIN_BIAS_RANGE_S.1);
+            // The robot's timing: touched `touched_after_s` into a hold, the person means to leave
+            // sooner next time; a hold that ran untouched to its end, a little longer.
+            let lr = self.tr.learning_rate;
+            if let Some(after) = e.touched_after_s {
+                self.hold_s += lr * (HOLD_BEFORE_TOUCH * after - self.hold_s).min(0.0);
+            } else if e.arrived_s.is_some() && e.points > 0 {
+                self.hold_s += lr * HOLD_LENGTHEN * self.hold_s;
+            }
+            self.hold_s = self.hold_s.clamp(HOLD_RANGE_S.0, HOLD_RANGE_S.1);
         }
         self.belief.conclude(e.attacked, self.tr.learning_rate, self.radius_m);
         self.new_episode();
@@ -400,7 +458,7 @@ impl PersonModel {
                 let d_mid = if use_via { f32::INFINITY } else { clearance_of(&self.limits, own.tip.lerp(tip, 0.5)) };
                 let distance = (tip - start).length();
                 let raw_clearance = d_end.min(d_mid).min(d_via) - self.radii_m;
-                let duration_s = via_s + self.duration(distance, (2.0 * raw_clearance).clamp(0.02, 0.3));
+                let duration_s = via_s + self.duration(distance, self.strike_width_m(rho));
                 let sd = end_point_sd_m(distance, duration_s - via_s, self.tr.noise_floor_m, self.tr.noise_per_speed_s);
                 let clearance_m = raw_clearance - 1.5 * sd;
                 let margin_s = clearance_m.max(0.0) / self.robot_speed_mps.max(0.3) - duration_s;
@@ -417,8 +475,19 @@ impl PersonModel {
         best.expect("every side has a far side")
     }
 
+    /// The width of a strike aimed at `rho` radii from the believed centre, as Fitts' law counts
+    /// it: the span of aims that still put the bat in the target, twice what is left of the
+    /// radius (and the bat's own) beyond the aim. The target, not the gap beside the robot's
+    /// bat, is what the reach must hit: with the clearance as its width, every strike was a
+    /// slow, precise reach (0.4 s for 30 cm) that the robot's bat always caught; a jab into the
+    /// target takes half that.
+    fn strike_width_m(&self, rho: f32) -> f32 {
+        (2.0 * ((1.0 - rho) * self.radius_m + 0.5 * self.radii_m)).clamp(0.02, 0.3)
+    }
+
     fn strike(&mut self, own: &BatEnds, o: Opening) {
-        let width = (2.0 * o.clearance_m).clamp(0.02, 0.3);
+        let rho = ((o.tip - self.aim_centre()).length() / self.radius_m).clamp(0.0, 1.0);
+        let width = self.strike_width_m(rho);
         let t = match o.via {
             Some((via_tip, via_grip)) => {
                 // Round to the via point, and on into the target from 60 % of the way there
@@ -527,7 +596,7 @@ impl PersonModel {
         let o = self.best_opening(own, robot);
         let waited = self.t_s - self.episode.start_s;
         let wait = self.episode.tactic == Tactic::Wait;
-        let need = lerp(0.20, -0.10, a) + if wait { 0.1 } else { 0.0 } - if self.episode.feinted { 0.1 } else { 0.0 };
+        let need = lerp(0.20, -0.10, a) + self.margin_bias_s + if wait { 0.1 } else { 0.0 } - if self.episode.feinted { 0.1 } else { 0.0 };
         let open = o.clearance_m >= lerp(0.05, 0.015, a) && o.margin_s >= need;
         let impatient = self.episode.feinted || waited > style.patience_s * (1.5 - a);
         if self.episode.tactic == Tactic::Lure && self.episode.lured.is_none() {
@@ -536,7 +605,10 @@ impl PersonModel {
             self.reach(own, tip, 0.1, true);
             self.phase = Phase::Luring { since_s: self.t_s, side };
             self.episode.side = side;
-        } else if open || (impatient && o.clearance_m > 0.0) {
+        } else if open || impatient {
+            // Out of patience the person goes for the best opening there is, open or not (it
+            // used to wait on for one with clearance, and against the heuristic, whose bat sits
+            // between the person's bat and the target, it struck two to five times a game).
             self.strike(own, o);
         } else if style.fake && !self.episode.feinted && waited > 0.3 * style.patience_s {
             let side = if o.side == 0 { self.rng.random_range(1..SIDES) } else { opposite_side(o.side) };
@@ -653,6 +725,12 @@ impl PersonModel {
         } else if attacking && (p - self.belief.centre_m).length() < self.radius_m {
             self.belief.note_silent(p);
         }
+        if tones.penalty {
+            self.episode.penalised = true;
+            if let (Some(arrived), None) = (self.episode.arrived_s, self.episode.touched_after_s) {
+                self.episode.touched_after_s = Some((self.t_s - self.tr.auditory_delay_s - arrived).max(0.0));
+            }
+        }
         if tones.penalty && !matches!(self.phase, Phase::Withdrawing { .. }) {
             self.retreat(own);
         }
@@ -682,6 +760,8 @@ impl Policy for PersonModel {
             self.belief = TargetBelief::new(self.centre_m + Vec3::from_array(tr.belief_offset_m));
             self.values = TacticValues::new(tr.tactic_prior_points_per_s);
             self.robot_speed_mps = tr.robot_speed_prior_mps;
+            self.margin_bias_s = 0.0;
+            self.hold_s = tr.hold_prior_s;
         }
         self.rng = ChaCha8Rng::seed_from_u64(seed);
         self.vis_ticks = self.delay_ticks(self.tr.visual_delay_s);
@@ -719,13 +799,16 @@ impl Policy for PersonModel {
         self.acts += 1;
         let robot = self.vision.robot(self.vis_ticks, self.tick_s);
 
-        // What it sees of the robot's speed (a running estimate: quick to rise, slow to fall).
+        // What it sees of the robot's speed: a running mean over the trait's memory, so that the
+        // estimate is the robot's typical speed, not its fastest. (A peak tracker, quick to rise
+        // and slow to fall, came to credit the heuristic with its top speed for good after the
+        // first game; the person then saw no opening anywhere and its scores fell game by game.)
         let seen = robot.tip_v.length().max(robot.grip_v.length());
         // A robot bat the person is pushing moves at the person's speed: not evidence of the
         // robot's own (a person feels the push).
         let pushed = bat_distance(&own, &robot.ends).0 - self.radii_m < 0.02;
         if !pushed {
-            self.robot_speed_mps += if seen > self.robot_speed_mps { 0.05 } else { 0.001 } * (seen - self.robot_speed_mps);
+            self.robot_speed_mps += (self.tick_s / self.tr.robot_speed_memory_s.max(self.tick_s)) * (seen - self.robot_speed_mps);
         }
         self.robot_speed_mps = self.robot_speed_mps.clamp(0.3, 6.0);
 
@@ -748,10 +831,11 @@ impl Policy for PersonModel {
                     self.phase = Phase::Sweeping { until_s: t + d };
                 } else if t >= arrive_s {
                     self.phase = Phase::Holding { since_s: t, corrections: 0 };
+                    self.episode.arrived_s.get_or_insert(t);
                 }
             }
             Phase::Holding { since_s, corrections } => {
-                let hold_max = self.episode.tactic.style().hold_max_s * (0.5 + self.tr.aggression);
+                let hold_max = self.hold_s.min(self.episode.tactic.style().hold_max_s * (0.5 + self.tr.aggression));
                 let listen = self.tr.auditory_delay_s + 0.12;
                 if t - since_s > hold_max {
                     self.withdraw(&own);

@@ -170,6 +170,11 @@ pub enum PopulationError {
 /// - `robot_speed_prior_mps`, uniform(1.0, 2.5) m/s: the person's first guess of how fast the
 ///   robot's bat can move, then learned from what it sees. Ours, around the PR2 gripper's
 ///   ~2 m/s (see [`crate::ActionScale::DEFENDER`]).
+/// - `robot_speed_memory_s`, fixed 1.0 s: the time over which the person averages the robot's
+///   seen speed into its estimate. Ours.
+/// - `hold_prior_s`, uniform(0.3, 1.5) s: how long the person first means to stay in the target
+///   once in; then learned from when the robot's bat caught it (see the person model's
+///   `HOLD_*` constants). Ours.
 /// - `tactic_prior_points_per_s`, uniform(0, 5): each tactic's starting value, a personal taste
 ///   for a style before any experience. Ours.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -205,6 +210,10 @@ pub struct PersonPopulation {
     pub belief_offset_sd_m: Dist,
     /// First guess of the robot's bat speed, m/s.
     pub robot_speed_prior_mps: Dist,
+    /// Memory of the running estimate of the robot's bat speed, seconds.
+    pub robot_speed_memory_s: Dist,
+    /// How long the person means to stay in the target at first, seconds.
+    pub hold_prior_s: Dist,
     /// Starting value of each tactic, points per second.
     pub tactic_prior_points_per_s: Dist,
 }
@@ -228,6 +237,8 @@ impl Default for PersonPopulation {
             min_vigour: Fixed { value: 0.8 },
             belief_offset_sd_m: Fixed { value: 0.058 },
             robot_speed_prior_mps: Uniform { lo: 1.0, hi: 2.5 },
+            robot_speed_memory_s: Fixed { value: 1.0 },
+            hold_prior_s: Uniform { lo: 0.3, hi: 1.5 },
             tactic_prior_points_per_s: Uniform { lo: 0.0, hi: 5.0 },
         }
     }
@@ -237,7 +248,17 @@ impl Default for PersonPopulation {
 /// the traits and the first game's moves are independent draws.
 const TRAITS_STREAM: u64 = 0x5045_5253_4f4e_0001; // "PERSON" 1
 
+/// The calibrated population, as `fencing calibrate-person` wrote it (embedded in the binary).
+const FITTED: &str = include_str!("../../../library/person-population.toml");
+
 impl PersonPopulation {
+    /// The population fitted to the seed's study two (`fencing calibrate-person`; the file
+    /// `policies/library/person-population.toml` says what was fitted and how well). The
+    /// built-in `person` is drawn from it.
+    pub fn fitted() -> Self {
+        Self::parse(FITTED, Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/library/person-population.toml"))).expect("the shipped population is checked by the tests")
+    }
+
     /// Check every distribution against its physical range. Every loader calls this.
     pub fn validate(&self) -> Result<(), PopulationError> {
         self.visual_delay_s.check("visual_delay_s", 0.0, 0.5)?;
@@ -255,6 +276,8 @@ impl PersonPopulation {
         self.min_vigour.check("min_vigour", 0.1, 1.0)?;
         self.belief_offset_sd_m.check("belief_offset_sd_m", 0.0, 0.5)?;
         self.robot_speed_prior_mps.check("robot_speed_prior_mps", 0.1, 10.0)?;
+        self.robot_speed_memory_s.check("robot_speed_memory_s", 0.01, 100.0)?;
+        self.hold_prior_s.check("hold_prior_s", 0.05, 3.0)?;
         self.tactic_prior_points_per_s.check("tactic_prior_points_per_s", -100.0, 100.0)?;
         Ok(())
     }
@@ -299,6 +322,8 @@ impl PersonPopulation {
         let n = Normal::new(0.0f32, sd.max(0.0)).unwrap_or_else(|_| Normal::new(0.0, 0.0).expect("sd 0 is valid"));
         let belief_offset_m = [n.sample(r), n.sample(r), n.sample(r)];
         let robot_speed_prior_mps = self.robot_speed_prior_mps.sample(r);
+        let robot_speed_memory_s = self.robot_speed_memory_s.sample(r);
+        let hold_prior_s = self.hold_prior_s.sample(r);
         let mut tactic_prior_points_per_s = [0.0; super::tactics::TACTICS];
         for v in &mut tactic_prior_points_per_s {
             *v = self.tactic_prior_points_per_s.sample(r);
@@ -320,6 +345,8 @@ impl PersonPopulation {
             min_vigour,
             belief_offset_m,
             robot_speed_prior_mps,
+            robot_speed_memory_s,
+            hold_prior_s,
             tactic_prior_points_per_s,
         }
     }
@@ -361,6 +388,10 @@ pub struct PersonTraits {
     pub belief_offset_m: [f32; 3],
     /// First guess of the robot's bat speed, m/s.
     pub robot_speed_prior_mps: f32,
+    /// Memory of the running estimate of the robot's bat speed, seconds.
+    pub robot_speed_memory_s: f32,
+    /// How long the person means to stay in the target at first, seconds.
+    pub hold_prior_s: f32,
     /// Starting value of each tactic (in [`super::Tactic::ALL`] order), points per second.
     pub tactic_prior_points_per_s: [f32; super::tactics::TACTICS],
 }

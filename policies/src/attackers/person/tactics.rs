@@ -129,12 +129,15 @@ impl TacticValues {
 
     /// Learn from one attack's outcome.
     pub fn update(&mut self, tactic: Tactic, side: Option<usize>, points_per_s: f32, rate: f32) {
+        // The step is the learning rate, or 1/n while fewer than 1/rate attacks have been made
+        // with it (a sample mean at first): one lucky or unlucky early turn would otherwise fix
+        // the person on a tactic or off it for the session.
         let k = tactic.index();
-        self.tactic[k] += rate * (points_per_s - self.tactic[k]);
         self.tactic_uses[k] += 1;
+        self.tactic[k] += rate.max(1.0 / self.tactic_uses[k] as f32) * (points_per_s - self.tactic[k]);
         if let Some(j) = side.filter(|&j| j < SIDES) {
-            self.side[j] += rate * (points_per_s - self.side[j]);
             self.side_uses[j] += 1;
+            self.side[j] += rate.max(1.0 / self.side_uses[j] as f32) * (points_per_s - self.side[j]);
         }
     }
 
