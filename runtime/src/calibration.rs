@@ -452,8 +452,8 @@ pub enum Progress<'a> {
 
 /// Run (or resume) a calibration in `dir`.
 pub fn calibrate(config: &CalibrationConfig, library: &Library, settings: &SimulationSettings, dir: &Path, mut progress: impl FnMut(Progress<'_>)) -> Result<CalibrationReport, String> {
-    if config.persons < 2 || config.games < 2 || config.candidates < 2 || config.generations < 1 {
-        return Err(format!("a calibration needs at least 2 persons, 2 games, 2 candidates and 1 generation (got {config:?})"));
+    if config.persons < 2 || config.games < 2 || config.candidates < 2 {
+        return Err(format!("a calibration needs at least 2 persons, 2 games and 2 candidates (got {config:?})"));
     }
     if !(config.speed_scale.is_finite() && config.speed_scale > 0.0 && config.speed_scale <= 1.0) {
         return Err(format!("speed scale {}: must be in (0, 1]", config.speed_scale));
@@ -499,8 +499,18 @@ pub fn calibrate(config: &CalibrationConfig, library: &Library, settings: &Simul
         }
         es.tell(&values);
     }
+    if config.generations == 0 {
+        // No search: the starting population's studies alone (a synthetic study two of a given
+        // population, at a given speed scale).
+        let stats = study(&base, &config.defender, config.seed)?;
+        let objective = stats.objective(&STUDY_TWO, &TOLERANCES);
+        let e = Evaluation { index: 0, generation: 0, x: start_point.clone(), objective, stats };
+        progress(Progress::Evaluated { evaluation: &e, resumed: false, best: objective });
+        index = 1;
+        best_eval = Some(e);
+    }
     let best_eval = best_eval.ok_or("no candidate was evaluated")?;
-    let population = population_at(&base, &best_eval.x);
+    let population = if config.generations == 0 { base } else { population_at(&base, &best_eval.x) };
     let start = study(&base, &config.defender, config.seed)?;
     progress(Progress::Study { what: "start", stats: &start });
     let validation = study(&population, &config.defender, config.validation_seed)?;

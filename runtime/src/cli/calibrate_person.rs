@@ -20,7 +20,8 @@ pub struct Args {
     /// of 3: what CI runs).
     #[arg(long, default_value = "full")]
     preset: String,
-    /// Generations (default: the preset's).
+    /// Generations (default: the preset's). 0: no search, the studies of the --start population
+    /// alone (a synthetic study two, its held-out twin and the prediction).
     #[arg(long)]
     generations: Option<u32>,
     /// The arm's speed scale in the studies (1 = full speed, as the seed's studies played).
