@@ -399,3 +399,15 @@ fn a_population_round_trips_through_toml_and_bad_files_are_refused_by_field() {
     p.reset(77);
     assert_eq!(*p.traits().unwrap(), t);
 }
+
+#[test]
+fn the_shipped_population_is_the_recorded_fit() {
+    // The built-in `person` is drawn from the population `fencing calibrate-person` wrote, and
+    // the file shipped is the one its record reports (not a hand-edited one).
+    let fitted = PersonPopulation::fitted();
+    fitted.validate().expect("the shipped population is valid");
+    assert_ne!(fitted, PersonPopulation::default(), "the fit moved the prior");
+    let record: serde_json::Value = serde_json::from_str(include_str!("../library/person-calibration/calibration.json")).unwrap();
+    let recorded: PersonPopulation = serde_json::from_value(record["population"].clone()).unwrap();
+    assert_eq!(fitted, recorded);
+}
