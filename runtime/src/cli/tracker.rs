@@ -7,9 +7,10 @@ use fencing_runtime::topics::tracker::{run_tracker, TrackerClock, TrackerOptions
 // The arguments of `fencing tracker`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The synthetic player's strategy (stab, slash, feint, evasive, idle, random).
+    /// The synthetic player: a strategy (stab, slash, feint, evasive, idle, random) or `person`
+    /// (the person model, drawn from the shipped population by --seed).
     #[arg(long, default_value = "stab")]
-    strategy: fencing_policies::attackers::Strategy,
+    strategy: fencing_runtime::topics::tracker::TrackerPlayer,
     /// Seed of the player and the tracker.
     #[arg(long, default_value_t = 0)]
     seed: u64,

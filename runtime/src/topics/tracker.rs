@@ -17,7 +17,8 @@ use std::path::{Path, PathBuf};
 
 use fencing_game::glamx::{DPose3, DQuat, DVec3};
 use fencing_game::{Arena, BatEnds, BatState, TipEnd, Vec3};
-use fencing_policies::attackers::{HumanMotion, Strategy, SyntheticPlayer};
+use fencing_policies::attackers::{HumanMotion, PersonModel, PersonPopulation, Strategy, SyntheticPlayer};
+use fencing_policies::library::PERSON;
 use fencing_policies::{ActionScale, Observation, Policy};
 use fencing_tracking::clock::{monotonic_now_ns, sleep_until_ns};
 use fencing_tracking::{
@@ -50,11 +51,65 @@ pub fn bat_pose_from_ends(ends: &BatEnds, tip_end: TipEnd) -> DPose3 {
     DPose3::from_parts((tip + grip) * 0.5, DQuat::from_rotation_arc(local, toward_tip))
 }
 
+/// Who holds the bat of a `fencing tracker` stream: a scripted strategy, or the person model
+/// (`person`, drawn from the shipped population by the stream's seed). With no game around it,
+/// the player sees the robot's bat parked below the target and hears no tones.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TrackerPlayer {
+    /// A scripted strategy.
+    Strategy(Strategy),
+    /// The person model.
+    Person,
+}
+
+impl TrackerPlayer {
+    /// Its name, as `--strategy` takes it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            TrackerPlayer::Strategy(s) => s.name(),
+            TrackerPlayer::Person => PERSON,
+        }
+    }
+}
+
+impl From<Strategy> for TrackerPlayer {
+    fn from(s: Strategy) -> Self {
+        TrackerPlayer::Strategy(s)
+    }
+}
+
+impl std::str::FromStr for TrackerPlayer {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s == PERSON {
+            Ok(TrackerPlayer::Person)
+        } else {
+            s.parse::<Strategy>().map(TrackerPlayer::Strategy).map_err(|e| format!("{e} (or `person`, the person model)"))
+        }
+    }
+}
+
+/// The player behind a trajectory (an enum, not a boxed policy, so the stream stays `Clone`).
+#[derive(Debug, Clone)]
+enum Player {
+    Scripted(SyntheticPlayer),
+    Person(Box<PersonModel>),
+}
+
+impl Player {
+    fn policy(&mut self) -> &mut dyn Policy {
+        match self {
+            Player::Scripted(p) => p,
+            Player::Person(p) => p.as_mut(),
+        }
+    }
+}
+
 /// The true bat of a synthetic player, stepped at 100 Hz and interpolated between ticks
 /// (positions linearly, orientations by slerp). Times are seconds on the samples' clock.
 #[derive(Debug, Clone)]
 pub struct PlayerBatTrajectory {
-    player: SyntheticPlayer,
+    player: Player,
     target_centre_m: Vec3,
     tip_end: TipEnd,
     bat: BatEnds,
@@ -66,12 +121,15 @@ pub struct PlayerBatTrajectory {
 }
 
 impl PlayerBatTrajectory {
-    /// A player of `strategy`, seeded, whose first tick is at `start_s`.
-    pub fn new(strategy: Strategy, seed: u64, arena: &Arena, tip_end: TipEnd, start_s: f64) -> Self {
-        let mut player = SyntheticPlayer::new(strategy, arena, HumanMotion::default(), PLAYER_TICK_S as f32);
-        player.reset(seed);
+    /// A player (a strategy or the person model), seeded, whose first tick is at `start_s`.
+    pub fn new(player: impl Into<TrackerPlayer>, seed: u64, arena: &Arena, tip_end: TipEnd, start_s: f64) -> Self {
+        let mut player = match player.into() {
+            TrackerPlayer::Strategy(strategy) => Player::Scripted(SyntheticPlayer::new(strategy, arena, HumanMotion::default(), PLAYER_TICK_S as f32)),
+            TrackerPlayer::Person => Player::Person(Box::new(PersonModel::new(arena, &PersonPopulation::fitted(), PLAYER_TICK_S as f32))),
+        };
+        player.policy().reset(seed);
         // A synthetic player always has a guard to start from; the arena's centre otherwise.
-        let bat = player.start_bat().unwrap_or_else(|| {
+        let bat = player.policy().start_bat().unwrap_or_else(|| {
             let c = arena.target.centre_m;
             BatEnds::new(c + Vec3::new(0.5, 0.0, 0.35), c + Vec3::new(0.5, 0.0, -0.35))
         });
@@ -106,7 +164,7 @@ impl PlayerBatTrajectory {
         // No game clock in a standalone tracker: elapsed fraction 0, as the players' own tests.
         let obs = Observation::build(&state, &BatState::at_rest(parked_robot()), self.target_centre_m, 0.0);
         self.previous = self.bat;
-        if let Ok(action) = self.player.act(&obs) {
+        if let Ok(action) = self.player.policy().act(&obs) {
             self.bat = action.apply_to(&self.bat, ActionScale::ATTACKER);
         }
         self.ticks += 1;
@@ -149,7 +207,7 @@ pub struct SyntheticTrackerStream {
 impl SyntheticTrackerStream {
     /// The stream of `strategy` played with `seed`, observed by a tracker of `config` (whose
     /// `start_time_ns` is also the player's first tick).
-    pub fn new(strategy: Strategy, seed: u64, config: SimulatedTrackerConfig) -> Result<Self, TrackerError> {
+    pub fn new(strategy: impl Into<TrackerPlayer>, seed: u64, config: SimulatedTrackerConfig) -> Result<Self, TrackerError> {
         let tracker = SimulatedTracker::new(config).map_err(|e| TrackerError::Options(e.to_string()))?;
         let arena = Arena::default();
         let trajectory =
@@ -210,8 +268,8 @@ pub enum TrackerClock {
 /// The options of `fencing tracker`.
 #[derive(Debug, Clone)]
 pub struct TrackerOptions {
-    /// The synthetic player's strategy.
-    pub strategy: Strategy,
+    /// The synthetic player: a strategy or the person model.
+    pub strategy: TrackerPlayer,
     /// Seed of the player and the tracker.
     pub seed: u64,
     /// How long to stream, seconds; `None` until stopped (SIGINT / SIGTERM).
@@ -233,7 +291,7 @@ pub struct TrackerOptions {
 impl Default for TrackerOptions {
     fn default() -> Self {
         Self {
-            strategy: Strategy::Stab,
+            strategy: TrackerPlayer::Strategy(Strategy::Stab),
             seed: 0,
             duration_s: None,
             rate_hz: 250.0,
@@ -382,6 +440,25 @@ mod tests {
         let true_axis = DVec3::new(-0.3, 0.3, 0.6).normalize();
         assert!((axis - true_axis).length() < 1e-6, "{axis:?}");
         assert!(((tip - grip).length() - 0.70).abs() < 1e-9, "length {length}");
+    }
+
+    #[test]
+    fn the_person_model_holds_a_trackers_bat_too() {
+        // `fencing tracker --strategy person`: seeded like any player, and the person strikes
+        // at the (parked robot's) target, so its bat comes to within a radius of the centre.
+        assert_eq!("person".parse::<TrackerPlayer>(), Ok(TrackerPlayer::Person));
+        assert!("tickle".parse::<TrackerPlayer>().unwrap_err().contains("person"));
+        let arena = Arena::default();
+        let run = |seed| {
+            let mut t = PlayerBatTrajectory::new(TrackerPlayer::Person, seed, &arena, TipEnd::PositiveZ, 0.0);
+            (1..=1000).map(|k| { t.advance_to(k as f64 * PLAYER_TICK_S); t.ends() }).collect::<Vec<_>>()
+        };
+        let a = run(3);
+        assert_eq!(a, run(3), "same seed, same bat");
+        assert_ne!(a, run(4));
+        let c = arena.target.centre_m;
+        let nearest = a.iter().map(|e| (fencing_policies::geometry::closest_point_on_segment(c, e.grip, e.tip).0 - c).length()).fold(f32::INFINITY, f32::min);
+        assert!(nearest < arena.target.radius_m, "the person's bat came within {nearest} m of the centre");
     }
 
     #[test]
