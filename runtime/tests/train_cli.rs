@@ -57,7 +57,11 @@ fn smoke_pipeline_runs_every_stage_and_a_killed_run_resumes_to_the_same_policies
         assert_eq!(p.metadata().role, Role::Defender);
         assert!(p.metadata().all.iter().any(|(k, v)| k == "fencing.training_seed" && v == "1"));
     }
-    assert_eq!(summary["evaluation"].as_array().unwrap().len(), 5 * 6);
+    // Five defenders (the heuristic and four trained) against six scripted strategies and the
+    // person model.
+    let evaluation = summary["evaluation"].as_array().unwrap();
+    assert_eq!(evaluation.len(), 5 * 7);
+    assert_eq!(evaluation.iter().filter(|r| r["attacker"] == "person").count(), 5);
     for f in ["training.svg", "style.svg"] {
         let svg = std::fs::read_to_string(whole.join("figures").join(f)).unwrap();
         assert!(svg.starts_with("<svg") && !svg.contains("figure not drawn"), "{f}");

@@ -515,6 +515,13 @@ fn games_done(c: &TrainConfig, state: &RunState) -> usize {
     state.updates_done as usize * c.games_per_update as usize
 }
 
+/// The attackers every defender is evaluated against: the scripted strategies and the person
+/// model (one person, drawn from the evaluation's seed, playing every defender's games in a row,
+/// the same person for every defender).
+fn evaluation_attackers() -> Vec<&'static str> {
+    Strategy::ALL.iter().map(|a| a.name()).chain(std::iter::once(fencing_policies::library::PERSON)).collect()
+}
+
 /// The trained library's file names.
 pub fn trained_names() -> [&'static str; 4] {
     ["warm-start", "characterized-1", "characterized-2", "characterized-3"]
@@ -560,7 +567,7 @@ pub fn train(request: &TrainRequest) -> Result<TrainSummary, String> {
     let settings = c.settings();
     let runs = c.phase_two_runs as usize;
     let tournament_games = (runs + 1) * runs * c.tournament_games as usize;
-    let evaluation_games = 5 * Strategy::ALL.len() * c.evaluation_games as usize;
+    let evaluation_games = 5 * evaluation_attackers().len() * c.evaluation_games as usize;
     let total = games_of_run(c, 1) + runs * games_of_run(c, 2) + tournament_games + evaluation_games;
     let progress = Progress::new(total, request.quiet);
     let ctx = Ctx { request, settings, progress: &progress, log: log_path };
@@ -709,8 +716,8 @@ pub fn train(request: &TrainRequest) -> Result<TrainSummary, String> {
             let started = Instant::now();
             let mut jobs = Vec::new();
             for defender in std::iter::once("heuristic").chain(trained_names()) {
-                for strategy in Strategy::ALL {
-                    jobs.push((defender.to_owned(), strategy.name().to_owned()));
+                for attacker in evaluation_attackers() {
+                    jobs.push((defender.to_owned(), attacker.to_owned()));
                 }
             }
             let eval_seed = derive_seed(c.seed, EVALUATION_STREAM);
@@ -857,7 +864,7 @@ pub fn summary_text(s: &TrainSummary, out: &Path) -> String {
         if s.style.distinct_beyond_spread { "distinct" } else { "NOT beyond the spread" }
     );
     t += "\nmean score conceded against the synthetic attackers (lower is better for the defender):\n";
-    let attackers: Vec<&str> = Strategy::ALL.iter().map(|a| a.name()).collect();
+    let attackers = evaluation_attackers();
     t += &format!("| defender | {} | mean |\n|---|{}---|\n", attackers.join(" | "), "---|".repeat(attackers.len()));
     let mut defenders: Vec<&str> = Vec::new();
     for r in &s.evaluation {
