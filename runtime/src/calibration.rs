@@ -321,7 +321,7 @@ pub struct CalibrationConfig {
 impl CalibrationConfig {
     /// The full fit: study two's shape (10 × 10), 14 generations of 11 candidates.
     pub fn full(seed: u64) -> Self {
-        Self { seed, validation_seed: seed + 1, persons: 10, games: 10, generations: 14, candidates: 11, sigma0: 0.25, defender: "heuristic".into(), predict_against: "characterized-1".into(), speed_scale: 1.0 }
+        Self { seed, validation_seed: seed.wrapping_add(1), persons: 10, games: 10, generations: 14, candidates: 11, sigma0: 0.25, defender: "heuristic".into(), predict_against: "characterized-1".into(), speed_scale: 1.0 }
     }
 
     /// The smoke preset CI runs: the whole pipeline on 2 persons × 2 games, one generation of 3.
