@@ -390,9 +390,23 @@ impl Store {
         let conn = Connection::open(path).map_err(|e| sql("open", e))?;
         conn.busy_timeout(std::time::Duration::from_secs(10))
             .map_err(|e| sql("busy timeout", e))?;
-        let mode: String = conn
-            .query_row("PRAGMA journal_mode = WAL", [], |r| r.get(0))
-            .map_err(|e| sql("journal_mode = WAL", e))?;
+        // Switching a new file to WAL needs the file to itself, and SQLite answers "database is
+        // locked" at once, without its busy handler, while another connection opens it at the
+        // same moment (two stations starting on one new store): retry for up to the busy
+        // timeout.
+        let mut tries = 0;
+        let mode: String = loop {
+            match conn.query_row("PRAGMA journal_mode = WAL", [], |r| r.get(0)) {
+                Ok(mode) => break mode,
+                Err(rusqlite::Error::SqliteFailure(f, _))
+                    if matches!(f.code, rusqlite::ErrorCode::DatabaseBusy | rusqlite::ErrorCode::DatabaseLocked) && tries < 200 =>
+                {
+                    tries += 1;
+                    std::thread::sleep(std::time::Duration::from_millis(50));
+                }
+                Err(e) => return Err(sql("journal_mode = WAL", e)),
+            }
+        };
         if !mode.eq_ignore_ascii_case("wal") {
             return Err(StoreError::Inconsistent {
                 path: path.to_owned(),
@@ -429,27 +443,35 @@ impl Store {
     }
 
     fn migrate(&mut self) -> Result<(), StoreError> {
-        let found: i64 = self
-            .conn
-            .query_row("PRAGMA user_version", [], |r| r.get(0))
-            .map_err(self.err("read user_version"))?;
-        let known = schema_version();
-        if found > known {
-            return Err(StoreError::NewerSchema {
-                path: self.path.clone(),
-                found,
-                known,
-            });
-        }
         let path = self.path.clone();
+        // The version is read inside a write transaction taken up front (IMMEDIATE), so that of
+        // two processes opening a new store at once (two stations on one file), one migrates
+        // and the other, waiting on the lock, then finds the schema there. (Read before the
+        // transaction, both found version 0 and the second failed with "table studies already
+        // exists": its session never started.)
         let tx = self
             .conn
-            .transaction()
+            .transaction_with_behavior(rusqlite::TransactionBehavior::Immediate)
             .map_err(|source| StoreError::Sqlite {
                 path: path.clone(),
                 context: "begin migration".into(),
                 source,
             })?;
+        let found: i64 = tx
+            .query_row("PRAGMA user_version", [], |r| r.get(0))
+            .map_err(|source| StoreError::Sqlite {
+                path: path.clone(),
+                context: "read user_version".into(),
+                source,
+            })?;
+        let known = schema_version();
+        if found > known {
+            return Err(StoreError::NewerSchema {
+                path: path.clone(),
+                found,
+                known,
+            });
+        }
         for (i, m) in MIGRATIONS.iter().enumerate().skip(found as usize) {
             tx.execute_batch(m).map_err(|source| StoreError::Sqlite {
                 path: path.clone(),
