@@ -122,6 +122,11 @@ pub struct Library {
 /// from the first reset's seed).
 pub const PERSON: &str = "person";
 
+/// The attacker name of a real participant holding the bat on the tracker: not a library entry
+/// (nothing here moves that bat), but the name the records carry for such games. (It was
+/// `person` until the person model took that name.)
+pub const PARTICIPANT: &str = "participant";
+
 const SHIPPED_MANIFEST: &str = include_str!("../library/manifest.toml");
 
 /// The sha256 of a file, hex.
@@ -156,7 +161,7 @@ impl Library {
                 EntryKind::Builtin => {
                     let known = match e.role {
                         Role::Defender => e.name == "heuristic",
-                        Role::Attacker => e.name == PERSON || e.name.parse::<Strategy>().is_ok(),
+                        Role::Attacker => e.name.parse::<crate::attackers::SyntheticAttacker>().is_ok(),
                     };
                     if !known {
                         return Err(entry_error(&e.name, format!("no built-in {} of that name", e.role)));

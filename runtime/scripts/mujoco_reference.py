@@ -403,34 +403,32 @@ def check_fused_bodies(m, urdf: UrdfModel, notes: list):
     return report
 
 
-def gravity_torque(m, dg, qadr, dadr, q):
-    """MuJoCo's gravity generalized force at q (qfrc_bias with zero velocity)."""
+def forward_at(m, dg, qadr, dadr, q, qd=None):
+    """Put the arm at q (and qd, else at rest), every other coordinate zero, and run mj_forward."""
     dg.qpos[:] = 0.0
     dg.qvel[:] = 0.0
     for k in range(NDOF):
         dg.qpos[qadr[k]] = q[k]
+        if qd is not None:
+            dg.qvel[dadr[k]] = qd[k]
     mujoco.mj_forward(m, dg)
+
+
+def gravity_torque(m, dg, qadr, dadr, q):
+    """MuJoCo's gravity generalized force at q (qfrc_bias with zero velocity)."""
+    forward_at(m, dg, qadr, dadr, q)
     return np.array([dg.qfrc_bias[dadr[k]] for k in range(NDOF)])
 
 
 def mass_matrix(m, dg, qadr, dadr, q):
-    dg.qpos[:] = 0.0
-    dg.qvel[:] = 0.0
-    for k in range(NDOF):
-        dg.qpos[qadr[k]] = q[k]
-    mujoco.mj_forward(m, dg)
+    forward_at(m, dg, qadr, dadr, q)
     full = np.zeros((m.nv, m.nv))
     mujoco.mj_fullM(m, dg, full)
     return full[np.ix_(dadr, dadr)]
 
 
 def bias_force(m, dg, qadr, dadr, q, qd):
-    dg.qpos[:] = 0.0
-    dg.qvel[:] = 0.0
-    for k in range(NDOF):
-        dg.qpos[qadr[k]] = q[k]
-        dg.qvel[dadr[k]] = qd[k]
-    mujoco.mj_forward(m, dg)
+    forward_at(m, dg, qadr, dadr, q, qd)
     return np.array([dg.qfrc_bias[dadr[k]] for k in range(NDOF)])
 
 

@@ -265,15 +265,40 @@ pub fn mujoco_bench(steps: usize) -> Value {
         Err(e) => return json!({ "not_run": format!("python3: {e}") }),
     };
     let text = String::from_utf8_lossy(&out.stdout);
+    match parse_mujoco_figures(&text) {
+        Ok(v) => v,
+        Err(e) => json!({ "not_run": format!("the MuJoCo peer's output: {e}") }),
+    }
+}
+
+/// The peer's one line, `median p99 bodies version rollout_mean`: every field must parse (a
+/// figure that does not is named, never left out).
+fn parse_mujoco_figures(text: &str) -> Result<Value, String> {
     let f: Vec<&str> = text.split_whitespace().collect();
-    match (f.first().and_then(|x| x.parse::<f64>().ok()), f.get(1).and_then(|x| x.parse::<f64>().ok())) {
-        (Some(median), Some(p99)) => json!({
-            "step_median_us": median,
-            "step_p99_us": p99,
-            "rollout_step_mean_us": f.get(4).and_then(|x| x.parse::<f64>().ok()),
-            "bodies": f.get(2).and_then(|x| x.parse::<u32>().ok()),
-            "mujoco_version": f.get(3),
-        }),
-        _ => json!({ "not_run": format!("unreadable output: {text}") }),
+    if f.len() != 5 {
+        return Err(format!("expected 5 fields (median p99 bodies version rollout_mean), got {}: `{}`", f.len(), text.trim()));
+    }
+    let number = |i: usize, name: &str| f[i].parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| format!("field {} ({name}) `{}` is not a number", i + 1, f[i]));
+    let bodies = f[2].parse::<u32>().map_err(|e| format!("field 3 (bodies) `{}`: {e}", f[2]))?;
+    Ok(json!({
+        "step_median_us": number(0, "median")?,
+        "step_p99_us": number(1, "p99")?,
+        "rollout_step_mean_us": number(4, "rollout_mean")?,
+        "bodies": bodies,
+        "mujoco_version": f[3],
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_mujoco_figures;
+
+    #[test]
+    fn the_mujoco_peers_line_parses_whole_or_is_refused_by_field() {
+        let v = parse_mujoco_figures("7.1 9.5 8 3.3.0 1.2\n").unwrap();
+        assert_eq!((v["step_median_us"].as_f64(), v["bodies"].as_u64(), v["mujoco_version"].as_str()), (Some(7.1), Some(8), Some("3.3.0")));
+        assert!(parse_mujoco_figures("7.1 9.5 8 3.3.0 x").unwrap_err().contains("field 5 (rollout_mean) `x`"));
+        assert!(parse_mujoco_figures("7.1 9.5 eight 3.3.0 1.2").unwrap_err().contains("field 3 (bodies)"));
+        assert!(parse_mujoco_figures("7.1 9.5").unwrap_err().contains("expected 5 fields"));
     }
 }

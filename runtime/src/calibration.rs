@@ -424,9 +424,12 @@ impl Record {
                 cache.insert(key(&e.x), e);
             }
             if !complete && !lines.is_empty() {
-                // Drop the partial line so that appends start on a line of their own.
-                let kept: String = lines[..lines.len() - 1].iter().map(|l| format!("{l}\n")).collect();
-                std::fs::write(&path, kept).map_err(|e| format!("{}: {e}", path.display()))?;
+                // Cut the partial line off (truncation, in place: the complete lines are never
+                // rewritten, so a crash here cannot lose them) so that appends start on a line
+                // of their own.
+                let keep = text.rfind('\n').map_or(0, |i| i + 1) as u64;
+                let file = std::fs::OpenOptions::new().write(true).open(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+                file.set_len(keep).and_then(|()| file.sync_all()).map_err(|e| format!("{}: {e}", path.display()))?;
             }
         }
         let file = std::fs::OpenOptions::new().create(true).append(true).open(&path).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -511,7 +514,8 @@ pub fn calibrate(config: &CalibrationConfig, library: &Library, settings: &Simul
     }
     let best_eval = best_eval.ok_or("no candidate was evaluated")?;
     let population = if config.generations == 0 { base } else { population_at(&base, &best_eval.x) };
-    let start = study(&base, &config.defender, config.seed)?;
+    // Without a search the one candidate is the start: its study is not played twice.
+    let start = if config.generations == 0 { best_eval.stats.clone() } else { study(&base, &config.defender, config.seed)? };
     progress(Progress::Study { what: "start", stats: &start });
     let validation = study(&population, &config.defender, config.validation_seed)?;
     progress(Progress::Study { what: "validation", stats: &validation });

@@ -17,7 +17,6 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-use fencing_policies::attackers::Strategy;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -335,9 +334,7 @@ impl Protocol {
         }
         let mut testing_strategies = Vec::new();
         for s in &file.testing.strategies {
-            if s.get_ref() != fencing_policies::library::PERSON {
-                Strategy::from_str(s.get_ref()).map_err(|e| at(s.span(), format!("{e} (or `person`, the person model)")))?;
-            }
+            fencing_policies::attackers::SyntheticAttacker::from_str(s.get_ref()).map_err(|e| at(s.span(), e))?;
             testing_strategies.push(s.get_ref().clone());
         }
         let practice_policy = file

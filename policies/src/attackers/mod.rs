@@ -21,3 +21,41 @@ pub use motion::{BatPose, HumanMotion, PersonBody};
 pub use person::{PersonModel, PersonPopulation, PersonSession, PersonTraits, Tactic};
 pub use player::{Strategy, SyntheticPlayer};
 pub use script::{Script, ScriptError, ScriptedPlayer};
+
+/// A synthetic attacker by its name: a scripted strategy or the person model (`person`). The
+/// one place that says which names are synthetic attackers: the library's built-in entries, a
+/// protocol's `[testing] strategies` and `fencing tracker --strategy` all parse through it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SyntheticAttacker {
+    /// A scripted strategy.
+    Strategy(Strategy),
+    /// The person model.
+    Person,
+}
+
+impl SyntheticAttacker {
+    /// Its name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            SyntheticAttacker::Strategy(s) => s.name(),
+            SyntheticAttacker::Person => crate::library::PERSON,
+        }
+    }
+}
+
+impl From<Strategy> for SyntheticAttacker {
+    fn from(s: Strategy) -> Self {
+        SyntheticAttacker::Strategy(s)
+    }
+}
+
+impl std::str::FromStr for SyntheticAttacker {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s == crate::library::PERSON {
+            Ok(SyntheticAttacker::Person)
+        } else {
+            s.parse::<Strategy>().map(SyntheticAttacker::Strategy).map_err(|e| format!("{e} (or `person`, the person model)"))
+        }
+    }
+}

@@ -10,7 +10,7 @@ pub struct Args {
     /// The synthetic player: a strategy (stab, slash, feint, evasive, idle, random) or `person`
     /// (the person model, drawn from the shipped population by --seed).
     #[arg(long, default_value = "stab")]
-    strategy: fencing_runtime::topics::tracker::TrackerPlayer,
+    strategy: fencing_policies::attackers::SyntheticAttacker,
     /// Seed of the player and the tracker.
     #[arg(long, default_value_t = 0)]
     seed: u64,

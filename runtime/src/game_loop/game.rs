@@ -448,7 +448,7 @@ impl<H: ArmHardware> Game<H> {
             defender: self.defender.name().to_owned(),
             attacker: match &self.person {
                 PersonSide::Simulated(p) => p.attacker_name().to_owned(),
-                PersonSide::Tracked(_) => fencing_study::session::PARTICIPANT.to_owned(),
+                PersonSide::Tracked(_) => fencing_policies::library::PARTICIPANT.to_owned(),
             },
             score: self.referee.summary(),
             true_score: simulated.then(|| self.truth_referee.summary()),

@@ -17,8 +17,7 @@ use std::path::{Path, PathBuf};
 
 use fencing_game::glamx::{DPose3, DQuat, DVec3};
 use fencing_game::{Arena, BatEnds, BatState, TipEnd, Vec3};
-use fencing_policies::attackers::{HumanMotion, PersonModel, PersonPopulation, Strategy, SyntheticPlayer};
-use fencing_policies::library::PERSON;
+use fencing_policies::attackers::{HumanMotion, PersonModel, PersonPopulation, Strategy, SyntheticAttacker, SyntheticPlayer};
 use fencing_policies::{ActionScale, Observation, Policy};
 use fencing_tracking::clock::{monotonic_now_ns, sleep_until_ns};
 use fencing_tracking::{
@@ -49,44 +48,6 @@ pub fn bat_pose_from_ends(ends: &BatEnds, tip_end: TipEnd) -> DPose3 {
         TipEnd::NegativeZ => -DVec3::Z,
     };
     DPose3::from_parts((tip + grip) * 0.5, DQuat::from_rotation_arc(local, toward_tip))
-}
-
-/// Who holds the bat of a `fencing tracker` stream: a scripted strategy, or the person model
-/// (`person`, drawn from the shipped population by the stream's seed). With no game around it,
-/// the player sees the robot's bat parked below the target and hears no tones.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TrackerPlayer {
-    /// A scripted strategy.
-    Strategy(Strategy),
-    /// The person model.
-    Person,
-}
-
-impl TrackerPlayer {
-    /// Its name, as `--strategy` takes it.
-    pub fn name(&self) -> &'static str {
-        match self {
-            TrackerPlayer::Strategy(s) => s.name(),
-            TrackerPlayer::Person => PERSON,
-        }
-    }
-}
-
-impl From<Strategy> for TrackerPlayer {
-    fn from(s: Strategy) -> Self {
-        TrackerPlayer::Strategy(s)
-    }
-}
-
-impl std::str::FromStr for TrackerPlayer {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        if s == PERSON {
-            Ok(TrackerPlayer::Person)
-        } else {
-            s.parse::<Strategy>().map(TrackerPlayer::Strategy).map_err(|e| format!("{e} (or `person`, the person model)"))
-        }
-    }
 }
 
 /// The player behind a trajectory (an enum, not a boxed policy, so the stream stays `Clone`).
@@ -121,11 +82,13 @@ pub struct PlayerBatTrajectory {
 }
 
 impl PlayerBatTrajectory {
-    /// A player (a strategy or the person model), seeded, whose first tick is at `start_s`.
-    pub fn new(player: impl Into<TrackerPlayer>, seed: u64, arena: &Arena, tip_end: TipEnd, start_s: f64) -> Self {
+    /// A player (a strategy or the person model, drawn from the shipped population by `seed`),
+    /// seeded, whose first tick is at `start_s`. With no game around it, the player sees the
+    /// robot's bat parked below the target and hears no tones.
+    pub fn new(player: impl Into<SyntheticAttacker>, seed: u64, arena: &Arena, tip_end: TipEnd, start_s: f64) -> Self {
         let mut player = match player.into() {
-            TrackerPlayer::Strategy(strategy) => Player::Scripted(SyntheticPlayer::new(strategy, arena, HumanMotion::default(), PLAYER_TICK_S as f32)),
-            TrackerPlayer::Person => Player::Person(Box::new(PersonModel::new(arena, &PersonPopulation::fitted(), PLAYER_TICK_S as f32))),
+            SyntheticAttacker::Strategy(strategy) => Player::Scripted(SyntheticPlayer::new(strategy, arena, HumanMotion::default(), PLAYER_TICK_S as f32)),
+            SyntheticAttacker::Person => Player::Person(Box::new(PersonModel::new(arena, &PersonPopulation::fitted(), PLAYER_TICK_S as f32))),
         };
         player.policy().reset(seed);
         // A synthetic player always has a guard to start from; the arena's centre otherwise.
@@ -207,7 +170,7 @@ pub struct SyntheticTrackerStream {
 impl SyntheticTrackerStream {
     /// The stream of `strategy` played with `seed`, observed by a tracker of `config` (whose
     /// `start_time_ns` is also the player's first tick).
-    pub fn new(strategy: impl Into<TrackerPlayer>, seed: u64, config: SimulatedTrackerConfig) -> Result<Self, TrackerError> {
+    pub fn new(strategy: impl Into<SyntheticAttacker>, seed: u64, config: SimulatedTrackerConfig) -> Result<Self, TrackerError> {
         let tracker = SimulatedTracker::new(config).map_err(|e| TrackerError::Options(e.to_string()))?;
         let arena = Arena::default();
         let trajectory =
@@ -269,7 +232,7 @@ pub enum TrackerClock {
 #[derive(Debug, Clone)]
 pub struct TrackerOptions {
     /// The synthetic player: a strategy or the person model.
-    pub strategy: TrackerPlayer,
+    pub strategy: SyntheticAttacker,
     /// Seed of the player and the tracker.
     pub seed: u64,
     /// How long to stream, seconds; `None` until stopped (SIGINT / SIGTERM).
@@ -291,7 +254,7 @@ pub struct TrackerOptions {
 impl Default for TrackerOptions {
     fn default() -> Self {
         Self {
-            strategy: TrackerPlayer::Strategy(Strategy::Stab),
+            strategy: SyntheticAttacker::Strategy(Strategy::Stab),
             seed: 0,
             duration_s: None,
             rate_hz: 250.0,
@@ -446,11 +409,11 @@ mod tests {
     fn the_person_model_holds_a_trackers_bat_too() {
         // `fencing tracker --strategy person`: seeded like any player, and the person strikes
         // at the (parked robot's) target, so its bat comes to within a radius of the centre.
-        assert_eq!("person".parse::<TrackerPlayer>(), Ok(TrackerPlayer::Person));
-        assert!("tickle".parse::<TrackerPlayer>().unwrap_err().contains("person"));
+        assert_eq!("person".parse::<SyntheticAttacker>(), Ok(SyntheticAttacker::Person));
+        assert!("tickle".parse::<SyntheticAttacker>().unwrap_err().contains("person"));
         let arena = Arena::default();
         let run = |seed| {
-            let mut t = PlayerBatTrajectory::new(TrackerPlayer::Person, seed, &arena, TipEnd::PositiveZ, 0.0);
+            let mut t = PlayerBatTrajectory::new(SyntheticAttacker::Person, seed, &arena, TipEnd::PositiveZ, 0.0);
             (1..=1000).map(|k| { t.advance_to(k as f64 * PLAYER_TICK_S); t.ends() }).collect::<Vec<_>>()
         };
         let a = run(3);

@@ -6,9 +6,7 @@
 use fencing_game::{Frame, RoundSummary};
 use serde::{Deserialize, Serialize};
 
-/// The attacker name of a real participant holding the bat (on the tracker). (It was `person`
-/// until the person model, a synthetic attacker, took that name in the policy library.)
-pub const PARTICIPANT: &str = "participant";
+pub use fencing_policies::library::PARTICIPANT;
 
 /// What the session asks the game loop to play.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
