@@ -53,4 +53,10 @@ pub trait Policy: Send {
     fn hear(&mut self, events: &TickEvents) {
         let _ = events;
     }
+    /// Who this player is and what it has learned, as JSON, for the record of a game it played
+    /// (a synthetic person's traits and session state; stored with the game). Called between
+    /// games, never in the tick. `None` (the default): nothing beyond the name.
+    fn record(&self) -> Option<serde_json::Value> {
+        None
+    }
 }

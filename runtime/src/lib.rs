@@ -34,6 +34,7 @@ pub mod config;
 pub mod controller;
 pub mod game_loop;
 pub mod offline;
+pub mod participant_calibration;
 pub mod play;
 pub mod realtime;
 pub mod recorder;

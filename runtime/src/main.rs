@@ -50,6 +50,9 @@ enum Command {
     /// Fit the person model's population to the seed's study two against the heuristic
     /// (CMA-ES; resumes an interrupted run in the same --out).
     CalibratePerson(cli::calibrate_person::Args),
+    /// Fit the synthetic participant's heart and answers to the seed's published shares
+    /// (Table 4.1, section 4.4.1) on a recorded synthetic study one (CMA-ES).
+    CalibrateParticipant(cli::calibrate_participant::Args),
 }
 
 fn main() -> ExitCode {
@@ -60,6 +63,7 @@ fn main() -> ExitCode {
         Command::Rescore(args) => cli::rescore::run(args),
         Command::Simulate(args) => cli::simulate::run(args),
         Command::CalibratePerson(args) => cli::calibrate_person::run(args),
+        Command::CalibrateParticipant(args) => cli::calibrate_participant::run(args),
         Command::Session(args) => cli::session::run(args),
         Command::Report(args) => cli::report::run(args),
         Command::Export(args) => cli::export::run(args),

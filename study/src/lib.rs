@@ -31,5 +31,5 @@ pub mod scripted_game;
 pub mod session;
 pub mod stats;
 pub mod store;
-mod synthetic;
+pub mod synthetic;
 pub mod web;

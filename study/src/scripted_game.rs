@@ -188,6 +188,7 @@ impl GamePlayer for ScriptedGame {
             safety_interventions,
             lateness: Lateness::default(),
             abort_reason: abort_at.map(|_| "watchdog: stale tracking (scripted)".to_owned()),
+            attacker_record: None,
         })
     }
 }

@@ -1,10 +1,13 @@
 //! The study store: one SQLite file (WAL) that loses nothing completed.
 //!
-//! Tables (schema version 1, see [`MIGRATIONS`]): `studies`, `participants` (pseudonymous ids
+//! Tables (schema version 2, see [`MIGRATIONS`]): `studies`, `participants` (pseudonymous ids
 //! only), `sessions` (protocol text, seed, counterbalanced order), `sections`, `session_steps`
 //! (which steps of the plan are done: how a restarted session finds where it stands), `games`,
 //! `frames` (one row per 10 ms tick), `heart_rate_samples`, `questionnaire_answers` (one row per
-//! item), `notes` and `events`.
+//! item), `notes` and `events`. Version 2 adds who a synthetic participant was:
+//! `sessions.synthetic_participant` (its heart and response style, JSON) and
+//! `games.attacker_record` (the synthetic attacker's traits and what it had learned after the
+//! game, JSON); both are NULL for a real participant.
 //!
 //! Durability: the database is in WAL mode with `synchronous = FULL`, so a committed transaction
 //! survives a SIGKILL or a power loss. A game's row is written (`status = 'started'`) when it
@@ -185,6 +188,9 @@ CREATE TABLE events (
     kind            TEXT NOT NULL,
     detail          TEXT NOT NULL
 );
+"#, r#"
+ALTER TABLE sessions ADD COLUMN synthetic_participant TEXT;  -- JSON: a synthetic participant's traits
+ALTER TABLE games ADD COLUMN attacker_record TEXT;            -- JSON: a synthetic attacker after the game
 "#];
 
 /// The schema version this build writes.
@@ -276,6 +282,8 @@ pub struct NewSession<'a> {
     pub heart_rate_source: &'a str,
     /// UTC timestamp.
     pub started_at: &'a str,
+    /// Who a synthetic participant is (JSON); `None` for a real one.
+    pub synthetic_participant: Option<&'a str>,
 }
 
 /// A game to begin.
@@ -336,6 +344,8 @@ pub struct GameResult<'a> {
     pub step_key: &'a str,
     /// Session time at the end, seconds.
     pub session_time_end_s: f64,
+    /// A synthetic attacker's record of itself after the game (JSON).
+    pub attacker_record: Option<&'a str>,
 }
 
 /// Which questionnaire a set of answers belongs to.
@@ -571,9 +581,9 @@ impl Store {
     pub fn create_session(&self, s: &NewSession<'_>) -> Result<i64, StoreError> {
         self.conn
             .execute(
-                "INSERT INTO sessions (study_id, participant_id, protocol_name, protocol_path, protocol_text, seed, counterbalancing, section_order, plan, testing_mode, simulated_clock, heart_rate_source, status, started_at)
-                 VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, 'running', ?13)",
-                params![s.study_id, s.participant_id, s.protocol_name, s.protocol_path, s.protocol_text, s.seed as i64, s.counterbalancing, s.section_order_json, s.plan_json, s.testing_mode, s.simulated_clock, s.heart_rate_source, s.started_at],
+                "INSERT INTO sessions (study_id, participant_id, protocol_name, protocol_path, protocol_text, seed, counterbalancing, section_order, plan, testing_mode, simulated_clock, heart_rate_source, status, started_at, synthetic_participant)
+                 VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, 'running', ?13, ?14)",
+                params![s.study_id, s.participant_id, s.protocol_name, s.protocol_path, s.protocol_text, s.seed as i64, s.counterbalancing, s.section_order_json, s.plan_json, s.testing_mode, s.simulated_clock, s.heart_rate_source, s.started_at, s.synthetic_participant],
             )
             .map_err(self.err("insert session"))?;
         Ok(self.conn.last_insert_rowid())
@@ -764,7 +774,7 @@ impl Store {
         tx.execute(
             "UPDATE games SET status = ?2, abort_reason = ?3, ended_at = ?4, duration_s = ?5, score = ?6, ticks = ?7, score_events = ?8, penalty_events = ?9, linger_events = ?10,
                 attacker_in_target_ticks = ?11, defender_in_target_ticks = ?12, contact_ticks = ?13, round_complete = ?14, ground_truth_agreement = ?15, safety_interventions = ?16,
-                late_ticks = ?17, max_lateness_s = ?18, mean_lateness_s = ?19, peak_heart_rate_bpm = ?20, heart_rate_dropouts = ?21 WHERE id = ?1",
+                late_ticks = ?17, max_lateness_s = ?18, mean_lateness_s = ?19, peak_heart_rate_bpm = ?20, heart_rate_dropouts = ?21, attacker_record = ?22 WHERE id = ?1",
             params![
                 game_id,
                 status,
@@ -786,7 +796,8 @@ impl Store {
                 result.max_lateness_s,
                 result.mean_lateness_s,
                 result.peak_heart_rate_bpm,
-                result.heart_rate_dropouts
+                result.heart_rate_dropouts,
+                result.attacker_record
             ],
         )
         .map_err(e("update game"))?;

@@ -6,6 +6,7 @@
 use std::path::PathBuf;
 
 pub mod bench;
+pub mod calibrate_participant;
 pub mod calibrate_person;
 pub mod export;
 pub mod heart_rate;

@@ -73,6 +73,7 @@ fn played_game(summary: GameSummary, records: &BufferSink, tick_s: f64) -> Playe
             mean_lateness_s: lateness_s.iter().sum::<f64>() / lateness_s.len().max(1) as f64,
         },
         abort_reason: summary.aborted,
+        attacker_record: None,
     }
 }
 
@@ -133,10 +134,12 @@ impl GamePlayer for SimulatedGamePlayer {
         let mut clock = SimulatedClock::starting_at(SIMULATION_START_NS);
         let (summary, records) = play_recorded(&mut game, &mut clock, self.live.as_deref(), &settings.rules, settings.pacing.max_paused_s, settings.pacing.late_tick_s);
         let (_, _defender, attacker) = game.finish();
+        let mut played = played_game(summary, &records, settings.rules.tick_s);
         if let Some(a) = attacker {
+            played.attacker_record = a.record().map(|r| r.to_string());
             self.attackers.insert(request.attacker.clone(), a);
         }
-        Ok(played_game(summary, &records, settings.rules.tick_s))
+        Ok(played)
     }
 }
 

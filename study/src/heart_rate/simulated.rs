@@ -23,9 +23,10 @@
 //! - **Baselines.** Resting HR of healthy adults is typically 60–80 bpm; slow walking adds
 //!   about 15–30 bpm. A participant's pair is drawn per participant from those ranges
 //!   ([`SimulatedHeartRateConfig::for_participant`]).
-//! - **Exertion and arousal gains** are ours, chosen so that a vigorous synthetic player ends a
-//!   20 s game 10–50 % above its walking baseline, the range the seed reports (section 4.4.1:
-//!   peaks 20–58 % above walking baseline in 29 % of games).
+//! - **Exertion, arousal and penalty gains** are drawn per participant from ranges fitted by
+//!   `fencing calibrate-participant` to the seed's shares (section 4.4.1: peaks above the
+//!   walking baseline in 92.6 % of games, 20–58 % above it in 29 %; sections in all four
+//!   heart-rate groups of Fig. 4.5b); the defaults below are the prior the fit starts from.
 //! - **Dropouts.** Optical sensors lose skin contact now and then; the default onset rate of one
 //!   per ~4 minutes with 2–8 s gaps is ours. Each second of a dropout is a sample with
 //!   `dropout = true` and contact `not_detected`, as a Polar-like sensor reports it.
@@ -105,18 +106,12 @@ impl Default for SimulatedHeartRateConfig {
 }
 
 impl SimulatedHeartRateConfig {
-    /// One participant's physiology, drawn from `seed`: resting 60–80 bpm, walking 15–30 bpm
-    /// above it, arousal 5–15 bpm.
+    /// One participant's physiology, drawn from `seed` out of the fitted population of
+    /// synthetic participants ([`crate::synthetic::ParticipantPopulation::fitted`]: resting
+    /// 60–80 bpm, walking 15–30 bpm above it, exertion, arousal and penalty responses fitted to
+    /// the seed's heart-rate shares).
     pub fn for_participant(seed: u64) -> Self {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x4852_5f50_4152_5449);
-        let resting_bpm = rng.random_range(60.0..80.0);
-        SimulatedHeartRateConfig {
-            resting_bpm,
-            walking_bpm: resting_bpm + rng.random_range(15.0..30.0),
-            arousal_bpm: rng.random_range(5.0..15.0),
-            seed,
-            ..Self::default()
-        }
+        crate::synthetic::ParticipantPopulation::fitted().draw(seed).heart_rate
     }
 }
 

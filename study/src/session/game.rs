@@ -54,6 +54,9 @@ pub struct PlayedGame {
     pub lateness: Lateness,
     /// Why the game stopped before its end (a watchdog hold, the experimenter), if it did.
     pub abort_reason: Option<String>,
+    /// A synthetic attacker's record of itself after the game (the person model's traits and
+    /// what it has learned), JSON; `None` for a real participant.
+    pub attacker_record: Option<String>,
 }
 
 /// The game loop could not play a game at all.

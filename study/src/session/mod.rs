@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::clock::{iso_utc, Clock, SimulatedClock};
 use crate::heart_rate::{
-    Activity, HeartRateSample, HeartRateSource, SimulatedHeartRate, SimulatedHeartRateConfig,
+    Activity, HeartRateSample, HeartRateSource, SimulatedHeartRate,
 };
 use crate::participant::ParticipantId;
 use crate::protocol::{Protocol, SessionPlan, Step};
@@ -33,7 +33,7 @@ use crate::store::{
     GameResult, HeartRateContext, NewGame, NewSession, QuestionnaireRecord, Store, StoreError,
 };
 
-pub use crate::synthetic::SyntheticParticipant;
+pub use crate::synthetic::{ParticipantPopulation, ParticipantTraits, SyntheticParticipant};
 pub use commands::{Checkpoint, Command, CommandSource, ConsoleClosed, ScriptedCommands};
 pub use game::{GameError, GamePlayer, GameRequest, Lateness, PlayedGame, PARTICIPANT};
 pub use live::{GaugeReading, LiveGauges, SessionLive, SessionView};
@@ -143,6 +143,9 @@ pub struct SessionOptions {
     pub commands: Box<dyn CommandSource>,
     /// Whether the participant is synthetic (recorded with the session).
     pub testing_mode: bool,
+    /// Who a synthetic participant is, JSON (its heart and response style; recorded with the
+    /// session); `None` for a real participant.
+    pub synthetic_participant: Option<String>,
     /// Attempts at one game slot when the loop aborts it, before the session is aborted.
     pub max_attempts_per_game: u32,
     /// Where the session stands, for the experimenter's console (the game player writes its
@@ -160,19 +163,19 @@ impl SessionOptions {
         commands: ScriptedCommands,
     ) -> Self {
         let seed_value = seed.unwrap_or_else(|| default_seed(participant, &protocol.name));
+        let traits = ParticipantPopulation::fitted().draw(seed_value);
         SessionOptions {
             study: None,
             seed,
             clock: Box::new(SimulatedClock::starting_now()),
-            heart_rate: Box::new(SimulatedHeartRate::new(
-                SimulatedHeartRateConfig::for_participant(seed_value),
-            )),
-            respondent: Box::new(SyntheticParticipant::new(
-                seed_value,
+            heart_rate: Box::new(SimulatedHeartRate::new(traits.heart_rate)),
+            respondent: Box::new(SyntheticParticipant::with_traits(
+                traits,
                 &protocol.testing_strategies,
             )),
             commands: Box::new(commands),
             testing_mode: true,
+            synthetic_participant: serde_json::to_string(&traits).ok(),
             max_attempts_per_game: 3,
             live: SessionLive::new(),
         }
@@ -190,6 +193,7 @@ impl SessionOptions {
             respondent: Box::new(Person),
             commands,
             testing_mode: false,
+            synthetic_participant: None,
             max_attempts_per_game: 3,
             live: SessionLive::new(),
         }
@@ -328,6 +332,7 @@ impl<'s> SessionRunner<'s> {
                     simulated_clock: options.clock.is_simulated(),
                     heart_rate_source: options.heart_rate.name(),
                     started_at: &now,
+                    synthetic_participant: options.synthetic_participant.as_deref(),
                 })?;
                 for s in &plan.sections {
                     store.ensure_section(id, s)?;
@@ -513,14 +518,14 @@ impl<'s> SessionRunner<'s> {
             source,
         };
         let mut stmt = conn
-            .prepare("SELECT section_number, score, peak_heart_rate_bpm FROM games WHERE session_id = ?1 AND status = 'completed' AND repeated_reason IS NULL ORDER BY order_in_session, id")
+            .prepare("SELECT section_number, score, peak_heart_rate_bpm, penalty_events FROM games WHERE session_id = ?1 AND status = 'completed' AND repeated_reason IS NULL ORDER BY order_in_session, id")
             .map_err(err)?;
-        let rows: Vec<(i64, i64, Option<i64>)> = stmt
-            .query_map([self.session_id], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?)))
+        let rows: Vec<(i64, i64, Option<i64>, i64)> = stmt
+            .query_map([self.session_id], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?)))
             .and_then(|r| r.collect())
             .map_err(err)?;
         let mut h = SessionHistory::default();
-        for (section, score, peak) in rows {
+        for (section, score, peak, penalties) in rows {
             let n = section as usize;
             if h.sections.last().is_none_or(|s| s.number != n) {
                 h.sections.push(SectionHistory {
@@ -532,6 +537,7 @@ impl<'s> SessionRunner<'s> {
                 s.scores.push(score);
                 s.peak_heart_rates_bpm
                     .push(peak.and_then(|p| u16::try_from(p).ok()));
+                s.penalties.push(penalties);
             }
         }
         h.walking_baseline_bpm = conn
@@ -996,6 +1002,7 @@ impl<'s> SessionRunner<'s> {
             heart_rate_dropouts: dropouts,
             step_key: key,
             session_time_end_s: end_s,
+            attacker_record: played.attacker_record.as_deref(),
         };
         let hr = HeartRateContext {
             session_id: self.session_id,

@@ -13,6 +13,9 @@ pub struct SectionHistory {
     pub scores: Vec<i64>,
     /// Peak heart rates of its games, bpm.
     pub peak_heart_rates_bpm: Vec<Option<u16>>,
+    /// Penalty tones of its games (the referee's penalty events), in order.
+    #[serde(default)]
+    pub penalties: Vec<i64>,
 }
 
 impl SectionHistory {

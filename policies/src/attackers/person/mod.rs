@@ -750,6 +750,10 @@ impl Policy for PersonModel {
         Some(self.guard)
     }
 
+    fn record(&self) -> Option<serde_json::Value> {
+        Some(serde_json::json!({ "model": "person", "traits": self.traits, "session": self.session() }))
+    }
+
     fn reset(&mut self, seed: u64) {
         if self.traits.is_some() {
             self.games_played += 1;

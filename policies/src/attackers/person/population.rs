@@ -69,7 +69,8 @@ impl Dist {
         }
     }
 
-    fn check(&self, field: &'static str, min: f32, max: f32) -> Result<(), PopulationError> {
+    /// Check that every number is finite and the range lies in [min, max]; `field` names it.
+    pub fn check(&self, field: &'static str, min: f32, max: f32) -> Result<(), PopulationError> {
         let bad = |reason: String| Err(PopulationError::Field { field, reason });
         let finite = match *self {
             Dist::Fixed { value } => value.is_finite(),
