@@ -14,8 +14,8 @@
 //! CMA-ES can afford hundreds of generations. The objective is the sum of squared misses against
 //! Table 4.1 and section 4.4.1 ([`fencing_study::synthetic::calibration::misses`]).
 //!
-//! **Fitted** ([`FIT_PARAMETERS`]): the heart's exertion and arousal ranges and penalty bump,
-//! acceptance's spread, the seven TAM centres, answer noise, challenge seeking (mean and spread)
+//! **Fitted** ([`FIT_PARAMETERS`]): the heart's exertion and arousal (normal, clipped at 0), penalty bump and reactivity,
+//! acceptance's spread, the seven TAM items' centres and spreads, challenge seeking (mean and spread)
 //! and impression noise. **Fixed**: resting and walking baselines (literature), the challenge
 //! scales, the progress and TAM-enjoyment weights, the equal band (ours; stated in the
 //! population).
@@ -56,12 +56,14 @@ pub struct FitParameter {
 }
 
 /// The fitted numbers.
-pub const FIT_PARAMETERS: [FitParameter; 17] = [
-    FitParameter { name: "exertion_bpm_per_mps.lo", lo: 0.0, hi: 60.0 },
-    FitParameter { name: "exertion_bpm_per_mps.span", lo: 0.0, hi: 100.0 },
-    FitParameter { name: "arousal_bpm.lo", lo: 0.0, hi: 30.0 },
-    FitParameter { name: "arousal_bpm.span", lo: 0.0, hi: 40.0 },
+pub const FIT_PARAMETERS: [FitParameter; 25] = [
+    FitParameter { name: "exertion_bpm_per_mps.mean", lo: -40.0, hi: 80.0 },
+    FitParameter { name: "exertion_bpm_per_mps.sd", lo: 0.0, hi: 60.0 },
+    FitParameter { name: "arousal_bpm.mean", lo: -20.0, hi: 40.0 },
+    FitParameter { name: "arousal_bpm.sd", lo: 0.0, hi: 30.0 },
     FitParameter { name: "penalty_bump_bpm.centre", lo: 0.0, hi: 15.0 },
+    FitParameter { name: "heart_reactivity.lo", lo: 0.0, hi: 1.0 },
+    FitParameter { name: "heart_reactivity.span", lo: 0.0, hi: 3.0 },
     FitParameter { name: "acceptance.sd", lo: 0.0, hi: 1.5 },
     FitParameter { name: "tam_centre.pu", lo: 1.0, hi: 5.5 },
     FitParameter { name: "tam_centre.peou", lo: 1.0, hi: 5.5 },
@@ -70,11 +72,24 @@ pub const FIT_PARAMETERS: [FitParameter; 17] = [
     FitParameter { name: "tam_centre.penj", lo: 1.0, hi: 5.5 },
     FitParameter { name: "tam_centre.de", lo: 1.0, hi: 5.5 },
     FitParameter { name: "tam_centre.ie", lo: 1.0, hi: 5.5 },
-    FitParameter { name: "answer_noise_sd", lo: 0.1, hi: 1.5 },
+    FitParameter { name: "tam_noise_sd.pu", lo: 0.1, hi: 1.5 },
+    FitParameter { name: "tam_noise_sd.peou", lo: 0.1, hi: 1.5 },
+    FitParameter { name: "tam_noise_sd.att", lo: 0.1, hi: 1.5 },
+    FitParameter { name: "tam_noise_sd.itu", lo: 0.1, hi: 1.5 },
+    FitParameter { name: "tam_noise_sd.penj", lo: 0.1, hi: 1.5 },
+    FitParameter { name: "tam_noise_sd.de", lo: 0.1, hi: 1.5 },
+    FitParameter { name: "tam_noise_sd.ie", lo: 0.1, hi: 1.5 },
     FitParameter { name: "challenge_seeking.mean", lo: -1.0, hi: 3.0 },
     FitParameter { name: "challenge_seeking.sd", lo: 0.0, hi: 2.0 },
-    FitParameter { name: "impression_noise_sd", lo: 0.05, hi: 2.0 },
+    // A floor: an impression without noise makes the correlation a brittle function of the
+    // particular games the fit was played on (it fitted one study and missed the held-out one).
+    FitParameter { name: "impression_noise_sd", lo: 0.2, hi: 2.0 },
 ];
+
+/// Upper clips of the heart's per-person gains (a normal draw below 0 is clipped to 0: people
+/// whose heart barely responds exist, the low group of Fig. 4.5b).
+const EXERTION_MAX_BPM_PER_MPS: f32 = 200.0;
+const AROUSAL_MAX_BPM: f32 = 60.0;
 
 fn value(p: &FitParameter, u: f64) -> f64 {
     p.lo + (p.hi - p.lo) * u.clamp(0.0, 1.0)
@@ -84,21 +99,20 @@ fn value(p: &FitParameter, u: f64) -> f64 {
 pub fn population_at(base: &ParticipantPopulation, x: &[f64]) -> ParticipantPopulation {
     let v: Vec<f32> = FIT_PARAMETERS.iter().zip(x).map(|(p, &u)| value(p, u) as f32).collect();
     let mut p = *base;
-    p.exertion_bpm_per_mps = Dist::Uniform { lo: v[0], hi: v[0] + v[1] };
-    p.arousal_bpm = Dist::Uniform { lo: v[2], hi: v[2] + v[3] };
+    p.exertion_bpm_per_mps = Dist::Normal { mean: v[0], sd: v[1], lo: 0.0, hi: EXERTION_MAX_BPM_PER_MPS };
+    p.arousal_bpm = Dist::Normal { mean: v[2], sd: v[3], lo: 0.0, hi: AROUSAL_MAX_BPM };
     p.penalty_bump_bpm = Dist::Uniform { lo: 0.5 * v[4], hi: 1.5 * v[4] };
-    p.acceptance = Dist::Normal { mean: 0.0, sd: v[5], lo: -2.0, hi: 2.0 };
-    p.tam_centre.copy_from_slice(&v[6..13]);
-    p.answer_noise_sd = v[13];
-    p.challenge_seeking = Dist::Normal { mean: v[14], sd: v[15], lo: -2.0, hi: 3.0 };
-    p.impression_noise_sd = v[16];
+    p.heart_reactivity = Dist::Uniform { lo: v[5], hi: v[5] + v[6] };
+    p.acceptance = Dist::Normal { mean: 0.0, sd: v[7], lo: -2.0, hi: 2.0 };
+    p.tam_centre.copy_from_slice(&v[8..15]);
+    p.tam_noise_sd.copy_from_slice(&v[15..22]);
+    p.challenge_seeking = Dist::Normal { mean: v[22], sd: v[23], lo: -2.0, hi: 3.0 };
+    p.impression_noise_sd = v[24];
     p
 }
 
 /// The unit-cube point of `p`'s fitted numbers (clamped into the bounds).
 pub fn point_of(p: &ParticipantPopulation) -> Vec<f64> {
-    let (elo, ehi) = p.exertion_bpm_per_mps.range();
-    let (alo, ahi) = p.arousal_bpm.range();
     let (blo, bhi) = p.penalty_bump_bpm.range();
     let sd = |d: &Dist| match *d {
         Dist::Normal { sd, .. } => sd,
@@ -110,9 +124,11 @@ pub fn point_of(p: &ParticipantPopulation) -> Vec<f64> {
         Dist::Uniform { lo, hi } => 0.5 * (lo + hi),
         Dist::Fixed { value } => value,
     };
-    let mut values = vec![elo, ehi - elo, alo, ahi - alo, 0.5 * (blo + bhi), sd(&p.acceptance)];
+    let (rlo, rhi) = p.heart_reactivity.range();
+    let mut values = vec![mean(&p.exertion_bpm_per_mps), sd(&p.exertion_bpm_per_mps), mean(&p.arousal_bpm), sd(&p.arousal_bpm), 0.5 * (blo + bhi), rlo, rhi - rlo, sd(&p.acceptance)];
     values.extend_from_slice(&p.tam_centre);
-    values.extend_from_slice(&[p.answer_noise_sd, mean(&p.challenge_seeking), sd(&p.challenge_seeking), p.impression_noise_sd]);
+    values.extend_from_slice(&p.tam_noise_sd);
+    values.extend_from_slice(&[mean(&p.challenge_seeking), sd(&p.challenge_seeking), p.impression_noise_sd]);
     FIT_PARAMETERS.iter().zip(values).map(|(q, v)| ((f64::from(v) - q.lo) / (q.hi - q.lo)).clamp(0.0, 1.0)).collect()
 }
 
@@ -134,9 +150,9 @@ pub struct ParticipantCalibrationConfig {
 }
 
 impl ParticipantCalibrationConfig {
-    /// The full run: 32 + 16 + 10 participants, 150 generations.
+    /// The full run: 64 + 16 + 10 participants, 150 generations.
     pub fn full(seed: u64) -> Self {
-        Self { seed, fit_participants: 32, held_out_participants: 16, study_two_participants: 10, generations: 150, sigma: 0.2 }
+        Self { seed, fit_participants: 64, held_out_participants: 16, study_two_participants: 10, generations: 150, sigma: 0.2 }
     }
 
     /// What CI runs: 2 + 1 + 1 participants, 2 generations.
@@ -265,7 +281,7 @@ pub fn calibrate_participant(config: &ParticipantCalibrationConfig, start: &Part
     progress(&format!("recording a synthetic study one of {} participants (fit)", config.fit_participants));
     let fit = record(&study_one, &ids("FIT", config.fit_participants), &out.join("study-one-fit.sqlite"), settings, progress)?;
     progress(&format!("recording a synthetic study one of {} participants (held out)", config.held_out_participants));
-    let held_out = record(&study_one, &ids("HELD", config.held_out_participants), &out.join("study-one-held-out.sqlite"), settings, progress)?;
+    let held_out = record(&study_one, &ids("HLD", config.held_out_participants), &out.join("study-one-held-out.sqlite"), settings, progress)?;
     progress(&format!("recording a synthetic study two of {} participants (prediction)", config.study_two_participants));
     let two = record(&study_two, &ids("TWO", config.study_two_participants), &out.join("study-two.sqlite"), settings, progress)?;
 
@@ -281,7 +297,13 @@ pub fn calibrate_participant(config: &ParticipantCalibrationConfig, start: &Part
     let (mut best_x, mut best) = (x0.clone(), start_objective);
     for g in 0..config.generations {
         let xs = cma.ask();
-        let values: Vec<f64> = xs.iter().map(|x| score(&population_at(start, x), &fit).0).collect();
+        // The candidates of a generation are independent: one thread per core.
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).max(1);
+        let chunk = xs.len().div_ceil(threads).max(1);
+        let values: Vec<f64> = std::thread::scope(|scope| {
+            let handles: Vec<_> = xs.chunks(chunk).map(|part| scope.spawn(|| part.iter().map(|x| score(&population_at(start, x), &fit).0).collect::<Vec<f64>>())).collect();
+            handles.into_iter().flat_map(|h| h.join().unwrap_or_else(|_| vec![f64::INFINITY; chunk])).collect()
+        });
         for (x, v) in xs.iter().zip(&values) {
             if *v < best {
                 best = *v;

@@ -20,6 +20,31 @@ fn a_synthetic_session_is_stored_reported_and_exported() {
     assert!(stderr.contains("report.html"), "it says where the report is: {stderr}");
     assert!(stderr.contains("questionnaires answered over HTTP"), "the synthetic participant answers through the page's API: {stderr}");
     assert!(dir.path().join("data/report/report.html").exists());
+    let html = std::fs::read_to_string(dir.path().join("data/report/report.html")).unwrap();
+    assert!(html.contains("Synthetic data.") && html.contains("1 of 1 participants are synthetic"), "the report says the data are synthetic");
+
+    // Who the synthetic participant was is stored with the session, and the person model's
+    // traits and what it had learned with each game.
+    {
+        let conn = rusqlite::Connection::open(&db).unwrap();
+        let (testing, traits): (bool, String) = conn.query_row("SELECT testing_mode, synthetic_participant FROM sessions", [], |r| Ok((r.get(0)?, r.get(1)?))).unwrap();
+        assert!(testing);
+        let traits: serde_json::Value = serde_json::from_str(&traits).unwrap();
+        assert!(traits["heart_rate"]["walking_bpm"].as_f64().unwrap() > traits["heart_rate"]["resting_bpm"].as_f64().unwrap(), "{traits}");
+        let records: Vec<(String, String)> = conn.prepare("SELECT attacker, attacker_record FROM games ORDER BY order_in_session").unwrap().query_map([], |r| Ok((r.get(0)?, r.get(1)?))).unwrap().map(Result::unwrap).collect();
+        assert_eq!(records.len(), 6);
+        let played: Vec<u64> = records
+            .iter()
+            .map(|(attacker, record)| {
+                assert_eq!(attacker, "person");
+                let r: serde_json::Value = serde_json::from_str(record).unwrap();
+                assert_eq!(r["model"], "person");
+                assert!(r["traits"]["peak_speed_mps"].as_f64().unwrap() > 0.0, "{r}");
+                r["session"]["games_played"].as_u64().unwrap()
+            })
+            .collect();
+        assert!(played.windows(2).all(|w| w[1] > w[0]), "one person learning from game to game: games played {played:?}");
+    }
 
     let (ok, _, stderr) = fencing(&["session", "--synthetic", "--db", db.to_str().unwrap()]);
     assert!(!ok, "a completed session is not run again");

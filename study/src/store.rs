@@ -382,6 +382,16 @@ pub struct HeartRateContext<'a> {
     pub session_start_unix_s: f64,
 }
 
+/// A baseline a step measured: which one, and its mean rate (`None` if every sample was a
+/// dropout).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Baseline {
+    /// The walking baseline (else the resting one).
+    pub walking: bool,
+    /// Mean rate over the step's samples, bpm.
+    pub mean_bpm: Option<f64>,
+}
+
 impl Store {
     /// Open (or create, with its folder) the store at `path`, in WAL mode, migrated to
     /// [`schema_version`].
@@ -621,22 +631,26 @@ impl Store {
         Ok(())
     }
 
-    /// Record the baselines' mean heart rates.
-    pub fn set_baseline(
-        &self,
-        session_id: i64,
-        column_is_walking: bool,
-        mean_bpm: Option<f64>,
-    ) -> Result<(), StoreError> {
-        let sql = if column_is_walking {
-            "UPDATE sessions SET walking_baseline_bpm = ?2 WHERE id = ?1"
-        } else {
-            "UPDATE sessions SET resting_baseline_bpm = ?2 WHERE id = ?1"
+    /// Commit a timed step (a baseline, the familiarisation, a break) in ONE transaction: its
+    /// heart-rate samples, the baseline it measured, its done mark and its `step_done` event.
+    /// A crash before the commit leaves none of them, so the restarted session runs the step
+    /// again and stores its samples once.
+    pub fn commit_timed_step(&mut self, hr: &HeartRateContext<'_>, samples: &[HeartRateSample], baseline: Option<Baseline>, at: &str, session_time_s: f64, detail: &str) -> Result<(), StoreError> {
+        let path = self.path.clone();
+        let e = |context: &str| {
+            let path = path.clone();
+            let context = context.to_owned();
+            move |source| StoreError::Sqlite { path, context, source }
         };
-        self.conn
-            .execute(sql, params![session_id, mean_bpm])
-            .map_err(self.err("set baseline"))?;
-        Ok(())
+        let tx = self.conn.transaction().map_err(e("begin timed step"))?;
+        insert_heart_rate(&tx, hr, samples).map_err(e("insert heart rate"))?;
+        if let Some(b) = baseline {
+            let sql = if b.walking { "UPDATE sessions SET walking_baseline_bpm = ?2 WHERE id = ?1" } else { "UPDATE sessions SET resting_baseline_bpm = ?2 WHERE id = ?1" };
+            tx.execute(sql, params![hr.session_id, b.mean_bpm]).map_err(e("set baseline"))?;
+        }
+        mark_step(&tx, hr.session_id, hr.step_key, "done", at).map_err(e("mark step done"))?;
+        tx.execute("INSERT INTO events (session_id, game_id, at, session_time_s, kind, detail) VALUES (?1, NULL, ?2, ?3, 'step_done', ?4)", params![hr.session_id, at, session_time_s, detail]).map_err(e("insert event"))?;
+        tx.commit().map_err(e("commit timed step"))
     }
 
     /// Mark every game of the session left `started` (the process ended mid-game) as aborted
@@ -718,6 +732,15 @@ impl Store {
     ) -> Result<u32, StoreError> {
         self.conn
             .query_row("SELECT COUNT(*) FROM games WHERE session_id = ?1 AND section_number = ?2 AND game_number = ?3", params![session_id, section_number as i64, game_number], |r| r.get(0))
+            .map_err(self.err("count attempts"))
+    }
+
+    /// How many attempts of a game slot the loop or the experimenter ended: every attempt but
+    /// those a crash interrupted (a crash is not the participant's attempt, so it does not
+    /// count toward the session's limit).
+    pub fn counted_attempts(&self, session_id: i64, section_number: usize, game_number: u32) -> Result<u32, StoreError> {
+        self.conn
+            .query_row("SELECT COUNT(*) FROM games WHERE session_id = ?1 AND section_number = ?2 AND game_number = ?3 AND abort_reason IS NOT 'interrupted: process ended'", params![session_id, section_number as i64, game_number], |r| r.get(0))
             .map_err(self.err("count attempts"))
     }
 
@@ -826,33 +849,6 @@ impl Store {
             )
             .map_err(self.err("mark game repeated"))?;
         Ok(())
-    }
-
-    /// Store heart-rate samples outside a game (baselines, breaks, familiarisation).
-    pub fn add_heart_rate(
-        &mut self,
-        hr: &HeartRateContext<'_>,
-        samples: &[HeartRateSample],
-    ) -> Result<(), StoreError> {
-        let path = self.path.clone();
-        let tx = self
-            .conn
-            .transaction()
-            .map_err(|source| StoreError::Sqlite {
-                path: path.clone(),
-                context: "begin heart rate".into(),
-                source,
-            })?;
-        insert_heart_rate(&tx, hr, samples).map_err(|source| StoreError::Sqlite {
-            path: path.clone(),
-            context: "insert heart rate".into(),
-            source,
-        })?;
-        tx.commit().map_err(|source| StoreError::Sqlite {
-            path,
-            context: "commit heart rate".into(),
-            source,
-        })
     }
 
     /// Store one questionnaire's validated answers and mark its step done, in one transaction.

@@ -523,3 +523,57 @@ fn a_person_session_waits_for_answers_that_the_runner_validates() {
     );
     assert_eq!(count(&store, "SELECT testing_mode FROM sessions"), 0);
 }
+
+/// A game player that panics when asked for the game at `order_in_session` (a process ending
+/// mid-game: its `started` row stays in the store).
+struct CrashesAt {
+    inner: ScriptedGame,
+    order_in_session: u32,
+}
+
+impl fencing_study::session::GamePlayer for CrashesAt {
+    fn play(&mut self, request: &fencing_study::session::GameRequest) -> Result<fencing_study::session::PlayedGame, fencing_study::session::GameError> {
+        if request.record && request.game_index == self.order_in_session {
+            panic!("the process ends mid-game");
+        }
+        self.inner.play(request)
+    }
+}
+
+#[test]
+fn crashes_are_not_attempts_two_crashes_and_an_abort_in_one_slot_do_not_end_the_session() {
+    let (_dir, db) = temp_db();
+    let protocol = demo();
+    let participant = ParticipantId::parse("P8").unwrap();
+    let options = || SessionOptions::synthetic(&protocol, &participant, Some(4), ScriptedCommands::autostart());
+    for _ in 0..2 {
+        let crashed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            let mut store = Store::open(&db).unwrap();
+            let mut player = CrashesAt { inner: ScriptedGame::default(), order_in_session: 2 };
+            run_session(&protocol, &participant, &mut store, &mut player, options())
+        }));
+        assert!(crashed.is_err(), "the player crashed the run");
+    }
+    let mut store = Store::open(&db).unwrap();
+    let mut player = ScriptedGame { abort_once: vec![2], ..Default::default() };
+    let report = run_session(&protocol, &participant, &mut store, &mut player, options()).unwrap();
+    assert_eq!(report.status, SessionStatus::Completed, "two crashes and one abort are one attempt of the participant's");
+    assert_eq!(count(&store, "SELECT COUNT(*) FROM games WHERE order_in_session = 2 AND abort_reason = 'interrupted: process ended'"), 2);
+    assert_eq!(count(&store, "SELECT COUNT(*) FROM games WHERE status = 'completed'"), 6);
+}
+
+#[test]
+fn a_timed_step_stores_its_samples_once_with_its_done_mark() {
+    // The baselines, the familiarisation and the breaks commit their samples and their done
+    // mark together: every stored sample of a timed step belongs to a step marked done, and no
+    // session time is stored twice.
+    let (_dir, db) = temp_db();
+    let protocol = demo();
+    let participant = ParticipantId::parse("P9").unwrap();
+    let mut store = Store::open(&db).unwrap();
+    run_session(&protocol, &participant, &mut store, &mut ScriptedGame::default(), SessionOptions::synthetic(&protocol, &participant, Some(5), ScriptedCommands::autostart())).unwrap();
+    assert_eq!(count(&store, "SELECT COUNT(*) FROM heart_rate_samples h WHERE h.game_id IS NULL AND NOT EXISTS (SELECT 1 FROM session_steps s WHERE s.session_id = h.session_id AND s.step_key = h.step_key AND s.status = 'done')"), 0);
+    assert_eq!(count(&store, "SELECT COUNT(*) FROM (SELECT session_time_s FROM heart_rate_samples GROUP BY session_id, session_time_s HAVING COUNT(*) > 1)"), 0);
+    assert_eq!(count(&store, "SELECT COUNT(*) FROM events WHERE kind = 'step_done' AND detail LIKE 'baseline-walk mean %'"), 1);
+    assert!(count(&store, "SELECT COUNT(*) FROM sessions WHERE walking_baseline_bpm IS NOT NULL AND resting_baseline_bpm IS NOT NULL") == 1);
+}

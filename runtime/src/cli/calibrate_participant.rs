@@ -20,7 +20,7 @@ pub struct Args {
     /// CMA-ES's seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// `full` (32 fitted + 16 held-out study-one participants, 10 of study two, 150 generations)
+    /// `full` (64 fitted + 16 held-out study-one participants, 10 of study two, 150 generations)
     /// or `smoke` (2 + 1 + 1, 2 generations: what CI runs).
     #[arg(long, default_value = "full")]
     preset: String,

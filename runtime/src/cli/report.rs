@@ -26,5 +26,8 @@ pub fn run(args: Args) -> Result<(), String> {
     };
     let summary = report(input, &args.out).map_err(|e| e.to_string())?;
     println!("report: {}\nnumbers: {}", summary.html.display(), summary.summary_json.display());
+    if summary.synthetic_participants > 0 {
+        println!("synthetic data: {} of {} participants are synthetic (testing mode)", summary.synthetic_participants, summary.participants);
+    }
     Ok(())
 }

@@ -38,6 +38,9 @@ pub struct GameRec {
     pub heart_rate_dropouts: Option<i64>,
     pub resting_baseline_bpm: Option<f64>,
     pub walking_baseline_bpm: Option<f64>,
+    /// The session's participant was synthetic (testing mode: the person model, a simulated
+    /// heart, modelled answers).
+    pub synthetic: bool,
 }
 
 /// A session as far as the report needs it.
@@ -90,7 +93,7 @@ const GAMES_SQL: &str = "
 SELECT st.name, s.participant_id, g.session_id, s.protocol_name, g.id, g.section_number, sec.name,
        g.game_number, g.order_in_session, g.attempt, g.policy, g.status, g.abort_reason,
        g.repeated_reason, g.score, g.peak_heart_rate_bpm, g.heart_rate_dropouts,
-       s.resting_baseline_bpm, s.walking_baseline_bpm
+       s.resting_baseline_bpm, s.walking_baseline_bpm, s.testing_mode
 FROM games g JOIN sessions s ON s.id = g.session_id JOIN studies st ON st.id = s.study_id
 JOIN sections sec ON sec.id = g.section_id
 ORDER BY g.session_id, g.order_in_session, g.attempt";
@@ -194,6 +197,7 @@ pub fn from_db(path: &Path, progress: &mut dyn FnMut(&str)) -> Result<StudyData,
             heart_rate_dropouts: int(next()),
             resting_baseline_bpm: real(next()),
             walking_baseline_bpm: real(next()),
+            synthetic: int(next()).ok_or_else(|| ReportError::Input("reading games: sessions.testing_mode is NULL".into()))? != 0,
         });
     }
     for r in rows(SESSIONS_SQL, "sessions")? {
@@ -314,10 +318,17 @@ pub fn from_csv(dir: &Path, progress: &mut dyn FnMut(&str)) -> Result<StudyData,
         "heart_rate_dropouts",
         "resting_baseline_bpm",
         "walking_baseline_bpm",
+        "testing_mode",
     ];
     let c = columns(&h, "games.csv", &names)?;
     for rec in reader.records() {
         let r = rec.map_err(|e| bad("games.csv", e))?;
+        let line = r.position().map_or(0, |p| p.line());
+        let synthetic = match field(&r, c[19]).as_deref() {
+            Some("1") => true,
+            Some("0") => false,
+            other => return Err(ReportError::Input(format!("games.csv line {line}, column testing_mode: {other:?} is neither 0 nor 1"))),
+        };
         data.games.push(GameRec {
             study: field(&r, c[0]).unwrap_or_default(),
             participant: field(&r, c[1]).unwrap_or_default(),
@@ -338,6 +349,7 @@ pub fn from_csv(dir: &Path, progress: &mut dyn FnMut(&str)) -> Result<StudyData,
             heart_rate_dropouts: integer(&r, c[16]),
             resting_baseline_bpm: num(&r, c[17]),
             walking_baseline_bpm: num(&r, c[18]),
+            synthetic,
         });
     }
     let mut seen = std::collections::BTreeSet::new();

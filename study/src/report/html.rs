@@ -48,7 +48,8 @@ fn figure(out: &mut String, id: &str, caption: &str, svg: &str) {
 }
 
 /// The whole page.
-pub fn page(input: &str, studies: &[StudyReport], exclusions: &Table, rules: &str) -> String {
+/// The report page; `synthetic` is (synthetic participants, all participants).
+pub fn page(input: &str, studies: &[StudyReport], exclusions: &Table, rules: &str, synthetic: (usize, usize)) -> String {
     let mut out = String::new();
     out.push_str("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>Fencing: post-study report</title><style>\
 body{font-family:sans-serif;margin:2em auto;max-width:1200px;color:#222}\
@@ -59,6 +60,9 @@ td:first-child,th:first-child,th{text-align:left}figure{margin:0 0 1em}figcaptio
 .scroll{max-height:420px;overflow:auto}.wide{overflow-x:auto}td.t{text-align:left}\
 </style></head><body>\n");
     let _ = writeln!(out, "<h1>Fencing: post-study report</h1><p>Input: <code>{}</code>. Studies: {}. Every number below is in <code>summary.json</code>; every table is also a CSV file in <code>tables/</code>.</p>", escape(input), studies.iter().map(|s| escape(s.name())).collect::<Vec<_>>().join(", "));
+    if synthetic.0 > 0 {
+        let _ = writeln!(out, "<div class=\"note\" style=\"border-left-color:#c33;background:#fbeeee\"><p><b>Synthetic data.</b> {} of {} participants are synthetic (testing mode): the person model held the bat, the heart rate was simulated and the answers were modelled (<code>sessions.synthetic_participant</code> and <code>games.attacker_record</code> in the store say who each was). Their figures describe the simulation, not people.</p></div>", synthetic.0, synthetic.1);
+    }
     let _ = writeln!(out, "<div class=\"note\"><p><b>Missing data.</b> {}</p><p><b>Gameplay features</b> (section 4.3.3) are computed from the centre of the bat (the midpoint of its two ends) per 10 ms frame: total displacement change |Δx|, |Δy|, |Δz| summed; mean |velocity|, |acceleration|, |jerk| by finite differences; total kinetic energy Σ ½ m |v|² over the frames with an assumed bat mass m = {BAT_MASS_KG} kg; smoothness = {}. The person's bat gives each participant's style; the robot's bat gives each policy's style (PCA of standardised per-game features).</p><p>\"undefined\" marks a statistic that is not defined for the data (as scipy's nan: zero variance, ties); a test that could not be run at all names the reason.</p></div>", escape(rules), escape(SMOOTHNESS));
     out.push_str("<h2>Excluded or noted data</h2><div class=\"scroll\">");
     table_html(&mut out, exclusions);

@@ -62,6 +62,9 @@ pub struct ReportSummary {
     pub exclusions: usize,
     pub games_counted: usize,
     pub frames_read: usize,
+    /// Participants in the input, and how many of them were synthetic (testing mode).
+    pub participants: usize,
+    pub synthetic_participants: usize,
 }
 
 /// A report that could not be made.
@@ -217,6 +220,9 @@ pub fn report_with(
     if data.games.is_empty() {
         return Err(ReportError::NoGames(label));
     }
+    let participants: std::collections::BTreeSet<&str> = data.games.iter().map(|g| g.participant.as_str()).collect();
+    let synthetic: std::collections::BTreeSet<&str> = data.games.iter().filter(|g| g.synthetic).map(|g| g.participant.as_str()).collect();
+    let synthetic_counts = (synthetic.len(), participants.len());
     say("preparing");
     let prepared = prepare::prepare(&data);
     let mut exclusions = Vec::new();
@@ -280,7 +286,7 @@ pub fn report_with(
         write_csv(&path, t)?;
         table_paths.push(path);
     }
-    let html = html::page(&label, &studies, &exclusion_table, RULES);
+    let html = html::page(&label, &studies, &exclusion_table, RULES, synthetic_counts);
     let html_path = out_dir.join("report.html");
     write(&html_path, html.as_bytes())?;
 
@@ -306,6 +312,9 @@ pub fn report_with(
             "trajectory": "centre of the bat (midpoint of its two ends), one sample per frame; person's bat for participants, robot's bat for policies",
         },
         "frames_read": data.frame_rows,
+        "participants": synthetic_counts.1,
+        "synthetic_participants": synthetic_counts.0,
+        "synthetic_data": if synthetic_counts.0 > 0 { format!("{} of {} participants are synthetic (testing mode: the person model plays, the heart rate is simulated, the answers are modelled); their figures describe the simulation, not people", synthetic_counts.0, synthetic_counts.1) } else { "none: every participant is a person".to_owned() },
         "exclusions": exclusions,
         "studies": json_studies,
         "tables": table_paths.iter().map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned())).collect::<Vec<_>>(),
@@ -340,5 +349,7 @@ pub fn report_with(
         exclusions: exclusions.len(),
         games_counted: prepared.iter().map(|s| s.games.len()).sum(),
         frames_read: data.frame_rows,
+        participants: synthetic_counts.1,
+        synthetic_participants: synthetic_counts.0,
     })
 }

@@ -30,7 +30,7 @@ use crate::participant::ParticipantId;
 use crate::protocol::{Protocol, SessionPlan, Step};
 use crate::questionnaire::{AnswerErrors, FormAnswers, Questionnaire};
 use crate::store::{
-    GameResult, HeartRateContext, NewGame, NewSession, QuestionnaireRecord, Store, StoreError,
+    Baseline, GameResult, HeartRateContext, NewGame, NewSession, QuestionnaireRecord, Store, StoreError,
 };
 
 pub use crate::synthetic::{ParticipantPopulation, ParticipantTraits, SyntheticParticipant};
@@ -720,17 +720,23 @@ impl<'s> SessionRunner<'s> {
         self.options.clock.unix_now_s() - self.session_time_s()
     }
 
+    /// A step that lets time pass (a baseline, the familiarisation, a break): its heart-rate
+    /// samples, the baseline it sets (`summary` says which, from the samples, with the step's
+    /// detail line) and its done mark are committed in ONE transaction, so a crash either keeps
+    /// all of it or none (a restart runs the step again and stores its samples once).
     fn timed_step(
         &mut self,
         key: &str,
         duration_s: f64,
         activity: Activity<'_>,
-    ) -> Result<Vec<HeartRateSample>, SessionError> {
+        summary: impl FnOnce(&[HeartRateSample]) -> (Option<Baseline>, String),
+    ) -> Result<(), SessionError> {
         let start = self.session_time_s();
         // The step's time passes first: a live sensor's samples of the stretch have arrived
         // only when it is over (the simulated one computes them either way).
         self.options.clock.wait_s(duration_s);
         let samples = self.options.heart_rate.collect(start, duration_s, activity);
+        let (baseline, detail) = summary(&samples);
         let source = self.options.heart_rate.name().to_owned();
         let hr = HeartRateContext {
             session_id: self.session_id,
@@ -740,14 +746,18 @@ impl<'s> SessionRunner<'s> {
             source: &source,
             session_start_unix_s: self.session_start_unix_s(),
         };
-        self.store.add_heart_rate(&hr, &samples)?;
-        let last = samples.last().and_then(|s| s.rate_bpm);
+        let detail = format!("{key} {detail}").trim().to_owned();
+        let now = self.now();
         let session_time_s = self.session_time_s();
+        self.store.commit_timed_step(&hr, &samples, baseline, &now, session_time_s, &detail)?;
+        self.options.live.event(format!("{session_time_s:.1} s step_done {detail}").trim().to_owned());
+        self.done.insert(key.to_owned());
+        let last = samples.last().and_then(|s| s.rate_bpm);
         self.options.live.update(|v| {
             v.heart_rate_bpm = last;
             v.session_time_s = session_time_s;
         });
-        Ok(samples)
+        Ok(())
     }
 
     fn run_step(
@@ -759,40 +769,19 @@ impl<'s> SessionRunner<'s> {
         match step {
             Step::BaselineSit { duration_s } | Step::BaselineWalk { duration_s } => {
                 let walking = matches!(step, Step::BaselineWalk { .. });
-                let samples = self.timed_step(
-                    &key,
-                    *duration_s,
-                    if walking {
-                        Activity::Walking
-                    } else {
-                        Activity::Sitting
-                    },
-                )?;
-                let rates: Vec<f64> = samples
-                    .iter()
-                    .filter_map(|s| s.rate_bpm)
-                    .map(f64::from)
-                    .collect();
-                let mean =
-                    (!rates.is_empty()).then(|| rates.iter().sum::<f64>() / rates.len() as f64);
-                self.store.set_baseline(self.session_id, walking, mean)?;
-                self.finish_step(
-                    &key,
-                    &format!(
-                        "mean {:.1} bpm over {} samples, {} dropouts",
-                        mean.unwrap_or(f64::NAN),
-                        rates.len(),
-                        samples.len() - rates.len()
-                    ),
-                )?;
+                let activity = if walking { Activity::Walking } else { Activity::Sitting };
+                self.timed_step(&key, *duration_s, activity, |samples| {
+                    let rates: Vec<f64> = samples.iter().filter_map(|s| s.rate_bpm).map(f64::from).collect();
+                    let mean = (!rates.is_empty()).then(|| rates.iter().sum::<f64>() / rates.len() as f64);
+                    let detail = format!("mean {:.1} bpm over {} samples, {} dropouts", mean.unwrap_or(f64::NAN), rates.len(), samples.len() - rates.len());
+                    (Some(Baseline { walking, mean_bpm: mean }), detail)
+                })?;
             }
             Step::Familiarisation { duration_s } => {
-                self.timed_step(&key, *duration_s, Activity::Familiarisation)?;
-                self.finish_step(&key, "")?;
+                self.timed_step(&key, *duration_s, Activity::Familiarisation, |_| (None, String::new()))?;
             }
             Step::Break { duration_s, .. } => {
-                self.timed_step(&key, *duration_s, Activity::Standing)?;
-                self.finish_step(&key, "")?;
+                self.timed_step(&key, *duration_s, Activity::Standing, |_| (None, String::new()))?;
             }
             Step::PracticeGame {
                 number,
@@ -915,6 +904,7 @@ impl<'s> SessionRunner<'s> {
         player: &mut dyn GamePlayer,
     ) -> Result<Option<SessionStatus>, SessionError> {
         let attempt = self.store.attempts(self.session_id, section, game)? + 1;
+        let counted_attempt = self.store.counted_attempts(self.session_id, section, game)? + 1;
         let planned = self
             .plan
             .sections
@@ -1029,8 +1019,8 @@ impl<'s> SessionRunner<'s> {
                 self.options.live.update(|v| v.games_completed = completed);
                 Ok(None)
             }
-            Some(reason) if attempt >= self.options.max_attempts_per_game => {
-                let why = format!("{key} aborted {attempt} times, last: {reason}");
+            Some(reason) if counted_attempt >= self.options.max_attempts_per_game => {
+                let why = format!("{key} aborted {counted_attempt} times, last: {reason}");
                 let now = self.now();
                 self.event(Some(game_id), "session_aborted", &why)?;
                 self.store

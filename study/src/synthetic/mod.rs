@@ -9,7 +9,7 @@
 //! competitive robots, how much a challenge is enjoyed, the spread of answers and impressions).
 //!
 //! **What it experienced** in a section ([`Experience`]): the challenge felt (a low mean score
-//! and many penalty tones), progress (last game's score against the first's), how far its heart
+//! and many penalty tones, against the mean of the sections played so far), progress (last game's score against the first's), how far its heart
 //! rate rose above its walking baseline.
 //!
 //! **What it answers:**
@@ -95,8 +95,8 @@ impl SyntheticParticipant {
         &self.traits
     }
 
-    fn likert(&mut self, centre: f64) -> String {
-        let sd = f64::from(self.traits.response.answer_noise_sd);
+    fn likert(&mut self, centre: f64, sd: f32) -> String {
+        let sd = f64::from(sd);
         let noise = Normal::new(0.0, sd.max(0.0)).map_or(0.0, |n| n.sample(&mut self.rng));
         ((centre + noise).round().clamp(1.0, 5.0) as u8).to_string()
     }
@@ -138,9 +138,15 @@ impl SyntheticParticipant {
     }
 }
 
-/// The experience of every section in `history`.
+/// The experience of every section in `history`, the challenge relative to the sections'
+/// mean (the person's reference: the robots of a session are judged against each other).
 fn experiences(p: &SyntheticParticipant, history: &SessionHistory) -> Vec<Experience> {
-    history.sections.iter().map(|s| p.experience(s, history.walking_baseline_bpm)).collect()
+    let mut seen: Vec<Experience> = history.sections.iter().map(|s| p.experience(s, history.walking_baseline_bpm)).collect();
+    let reference = seen.iter().map(|e| e.challenge).sum::<f64>() / seen.len().max(1) as f64;
+    for e in &mut seen {
+        e.challenge -= reference;
+    }
+    seen
 }
 
 impl Respondent for SyntheticParticipant {
@@ -176,7 +182,7 @@ impl Respondent for SyntheticParticipant {
                         continue;
                     };
                     let centre = f64::from(r.tam_centre[i]) + f64::from(r.acceptance) + f64::from(r.tam_enjoyment_weight) * enjoyment;
-                    let v = self.likert(centre);
+                    let v = self.likert(centre, r.tam_noise_sd[i]);
                     form.insert(item.id.clone(), vec![v]);
                 }
             }

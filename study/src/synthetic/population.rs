@@ -39,13 +39,14 @@ const ANSWER_STREAM: u64 = 0x414e_5357_4552_5331;
 pub const TAM_ITEM_IDS: [&str; 7] = ["tam.pu", "tam.peou", "tam.att", "tam.itu", "tam.penj", "tam.de", "tam.ie"];
 
 /// The fields `fencing calibrate-participant` fits (everything else is literature or ours).
-pub const FIT_FIELDS: [&str; 8] = [
+pub const FIT_FIELDS: [&str; 9] = [
     "exertion_bpm_per_mps",
     "arousal_bpm",
     "penalty_bump_bpm",
+    "heart_reactivity",
     "acceptance_sd",
     "tam_centre (7 items)",
-    "answer_noise_sd",
+    "tam_noise_sd (7 items)",
     "challenge_seeking",
     "impression_noise_sd",
 ];
@@ -64,21 +65,29 @@ pub struct ParticipantPopulation {
     pub arousal_bpm: Dist,
     /// Heart-rate bump after each penalty tone (surprise, frustration), bpm (fitted).
     pub penalty_bump_bpm: Dist,
+    /// How strongly this person's heart responds, a factor on both the exertion and the arousal
+    /// drawn above (fitted): people differ in fitness and in how much a contest stirs them, and
+    /// the two go together within a person, so the calm and the stirred both occur (Fig. 4.5b
+    /// fills the low and the ultra-high groups).
+    pub heart_reactivity: Dist,
     /// A person's acceptance of competitive robots, added to every TAM item's centre, Likert
     /// points (fitted: its spread).
     pub acceptance: Dist,
     /// Each TAM item's centre for a person of average acceptance who enjoyed the session as
     /// much as the average, Likert points, in [`TAM_ITEM_IDS`] order (fitted).
     pub tam_centre: [f32; 7],
-    /// Spread of one answer around its centre, Likert points (fitted).
-    pub answer_noise_sd: f32,
+    /// Spread of one answer around its item's centre, Likert points, [`TAM_ITEM_IDS`] order
+    /// (fitted: items differ in how much people disagree on them, Table 4.1).
+    pub tam_noise_sd: [f32; 7],
     /// How much a section's challenge adds to its enjoyment, per unit of challenge: above 0 the
     /// person enjoys a harder robot (fitted).
     pub challenge_seeking: Dist,
     /// Spread of a person's impression of a section (its difficulty, enjoyment, intelligence)
     /// around what the games say, in units of challenge (fitted).
     pub impression_noise_sd: f32,
-    /// Points of mean score per unit of challenge felt (ours).
+    /// Points of mean score per unit of challenge felt (ours). The challenge is felt relative to
+    /// the sections played so far (their mean is the person's reference), so the robots of a
+    /// session are judged against each other, not against an absolute scale.
     pub challenge_score_scale_points: f32,
     /// Penalty tones per game per unit of challenge felt (ours).
     pub challenge_penalty_scale: f32,
@@ -101,9 +110,10 @@ impl Default for ParticipantPopulation {
             exertion_bpm_per_mps: Dist::Uniform { lo: 10.0, hi: 50.0 },
             arousal_bpm: Dist::Uniform { lo: 5.0, hi: 15.0 },
             penalty_bump_bpm: Dist::Uniform { lo: 2.0, hi: 6.0 },
+            heart_reactivity: Dist::Fixed { value: 1.0 },
             acceptance: Dist::Normal { mean: 0.0, sd: 0.6, lo: -2.0, hi: 2.0 },
             tam_centre: [3.9, 3.3, 3.8, 3.8, 4.3, 4.2, 3.7],
-            answer_noise_sd: 0.5,
+            tam_noise_sd: [0.5; 7],
             challenge_seeking: Dist::Normal { mean: 0.8, sd: 0.5, lo: -2.0, hi: 3.0 },
             impression_noise_sd: 0.4,
             challenge_score_scale_points: 200.0,
@@ -125,9 +135,10 @@ impl ParticipantPopulation {
     pub fn validate(&self) -> Result<(), PopulationError> {
         self.resting_bpm.check("resting_bpm", 30.0, 120.0)?;
         self.walking_rise_bpm.check("walking_rise_bpm", 0.0, 80.0)?;
-        self.exertion_bpm_per_mps.check("exertion_bpm_per_mps", 0.0, 200.0)?;
+        self.exertion_bpm_per_mps.check("exertion_bpm_per_mps", 0.0, 300.0)?;
         self.arousal_bpm.check("arousal_bpm", 0.0, 80.0)?;
         self.penalty_bump_bpm.check("penalty_bump_bpm", 0.0, 40.0)?;
+        self.heart_reactivity.check("heart_reactivity", 0.0, 5.0)?;
         self.acceptance.check("acceptance", -4.0, 4.0)?;
         self.challenge_seeking.check("challenge_seeking", -5.0, 5.0)?;
         let field = |field: &'static str, v: f32, lo: f32, hi: f32| {
@@ -140,7 +151,9 @@ impl ParticipantPopulation {
         for c in self.tam_centre {
             field("tam_centre", c, 0.0, 6.0)?;
         }
-        field("answer_noise_sd", self.answer_noise_sd, 0.0, 3.0)?;
+        for sd in self.tam_noise_sd {
+            field("tam_noise_sd", sd, 0.0, 3.0)?;
+        }
         field("impression_noise_sd", self.impression_noise_sd, 0.0, 5.0)?;
         field("challenge_score_scale_points", self.challenge_score_scale_points, 1.0, 10_000.0)?;
         field("challenge_penalty_scale", self.challenge_penalty_scale, 0.1, 10_000.0)?;
@@ -177,6 +190,8 @@ impl ParticipantPopulation {
         let exertion_bpm_per_mps = f64::from(self.exertion_bpm_per_mps.sample(h));
         let arousal_bpm = f64::from(self.arousal_bpm.sample(h));
         let penalty_bump_bpm = f64::from(self.penalty_bump_bpm.sample(h));
+        let reactivity = f64::from(self.heart_reactivity.sample(h));
+        let (exertion_bpm_per_mps, arousal_bpm) = (reactivity * exertion_bpm_per_mps, reactivity * arousal_bpm);
         let heart_rate = SimulatedHeartRateConfig { resting_bpm, walking_bpm, exertion_bpm_per_mps, arousal_bpm, penalty_bump_bpm, seed, ..SimulatedHeartRateConfig::default() };
         let mut answers = ChaCha8Rng::seed_from_u64(seed ^ ANSWER_STREAM);
         let a = &mut answers;
@@ -184,7 +199,7 @@ impl ParticipantPopulation {
             acceptance: self.acceptance.sample(a),
             challenge_seeking: self.challenge_seeking.sample(a),
             tam_centre: self.tam_centre,
-            answer_noise_sd: self.answer_noise_sd,
+            tam_noise_sd: self.tam_noise_sd,
             impression_noise_sd: self.impression_noise_sd,
             challenge_score_scale_points: self.challenge_score_scale_points,
             challenge_penalty_scale: self.challenge_penalty_scale,
@@ -205,8 +220,8 @@ pub struct ResponseStyle {
     pub challenge_seeking: f32,
     /// TAM item centres ([`TAM_ITEM_IDS`] order).
     pub tam_centre: [f32; 7],
-    /// Spread of one answer, Likert points.
-    pub answer_noise_sd: f32,
+    /// Spread of one TAM answer, per item, Likert points.
+    pub tam_noise_sd: [f32; 7],
     /// Spread of a section's impression, units of challenge.
     pub impression_noise_sd: f32,
     /// Points of mean score per unit of challenge.
@@ -251,9 +266,9 @@ mod tests {
     #[test]
     fn a_bad_field_is_named() {
         let mut text = ParticipantPopulation::default().to_toml();
-        text = text.replace("answer_noise_sd = 0.5", "answer_noise_sd = -1.0");
+        text = text.replace("impression_noise_sd = 0.4", "impression_noise_sd = -1.0");
         let e = ParticipantPopulation::parse(&text, Path::new("pop.toml")).unwrap_err().to_string();
-        assert!(e.contains("answer_noise_sd"), "{e}");
+        assert!(e.contains("impression_noise_sd"), "{e}");
         let e = ParticipantPopulation::parse("resting_bpm = 3", Path::new("pop.toml")).unwrap_err().to_string();
         assert!(e.contains("pop.toml"), "{e}");
     }
