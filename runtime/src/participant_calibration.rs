@@ -275,6 +275,12 @@ fn intelligent_shares(recorded: &[Recorded], replayed: &[ReplayedSession]) -> St
 /// Run the calibration in `out` (created; its stores must not exist yet), starting from `start`.
 pub fn calibrate_participant(config: &ParticipantCalibrationConfig, start: &ParticipantPopulation, settings: &SimulationSettings, out: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<(ParticipantCalibrationReport, ParticipantPopulation), String> {
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    for name in ["study-one-fit.sqlite", "study-one-held-out.sqlite", "study-two.sqlite"] {
+        let path = out.join(name);
+        if path.exists() {
+            return Err(format!("{}: an earlier run's store is there; calibrate into a fresh folder (the run takes minutes and a rerun gives the same result)", path.display()));
+        }
+    }
     let study_one = study_one_protocol();
     let study_two = Protocol::parse(include_str!("../../study/protocols/study-two.toml"), Path::new("study/protocols/study-two.toml"), &STUDY_POLICIES).map_err(|e| e.to_string())?;
     let ids = |prefix: &str, n: u32| (1..=n).map(|i| format!("{prefix}-{i:03}")).collect::<Vec<_>>();

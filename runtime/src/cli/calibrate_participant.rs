@@ -27,7 +27,8 @@ pub struct Args {
     /// Generations (default: the preset's).
     #[arg(long)]
     generations: Option<u32>,
-    /// Start from this population file (default: the shipped population).
+    /// Start from this population file (default: the prior, `ParticipantPopulation::default()`,
+    /// which is where the shipped fit started: the default run reproduces it).
     #[arg(long)]
     start: Option<PathBuf>,
     /// Print the report as JSON.
@@ -62,7 +63,7 @@ pub fn run(args: Args) -> Result<(), String> {
     }
     let start = match &args.start {
         Some(path) => ParticipantPopulation::load(path).map_err(|e| e.to_string())?,
-        None => ParticipantPopulation::fitted(),
+        None => ParticipantPopulation::default(),
     };
     let arena = config::load_arena(None).map_err(|e| e.to_string())?;
     let rules = config::load_rules(None).map_err(|e| e.to_string())?;
