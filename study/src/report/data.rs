@@ -255,50 +255,126 @@ pub fn from_db(path: &Path, progress: &mut dyn FnMut(&str)) -> Result<StudyData,
     Ok(data)
 }
 
-/// Read everything from an export's `games.csv`, `frames.csv` and `answers.csv` in `dir`
-/// (`heart_rate.csv` is not needed: each game's peak is in `games.csv`).
-pub fn from_csv(dir: &Path, progress: &mut dyn FnMut(&str)) -> Result<StudyData, ReportError> {
-    let open =
-        |name: &str| -> Result<(csv::Reader<std::fs::File>, BTreeMap<String, usize>), ReportError> {
-            let path = dir.join(name);
-            let mut reader = csv::Reader::from_path(&path)
-                .map_err(|e| ReportError::Input(format!("{}: {e}", path.display())))?;
-            let headers = reader
-                .headers()
-                .map_err(|e| ReportError::Input(format!("{}: {e}", path.display())))?
-                .iter()
-                .enumerate()
-                .map(|(i, h)| (h.to_owned(), i))
-                .collect();
-            Ok((reader, headers))
-        };
-    // The positions of the named columns in `file`'s header.
-    let columns = |headers: &BTreeMap<String, usize>, file: &str, names: &[&str]| {
-        names
+/// The line of `path` that the record the csv crate places at `byte` starts on. The crate puts a
+/// record's start at the byte after the previous record's first terminator byte: on the `\n` of
+/// a CRLF, and before any blank lines it skipped; so line ends are skipped first, then the
+/// newlines before the record counted. Only called for an error (it reads the file).
+fn line_at(path: &Path, byte: u64) -> u64 {
+    let Ok(b) = std::fs::read(path) else { return 0 };
+    let mut at = (byte as usize).min(b.len());
+    while at < b.len() && (b[at] == b'\r' || b[at] == b'\n') {
+        at += 1;
+    }
+    1 + b[..at].iter().filter(|&&c| c == b'\n').count() as u64
+}
+
+/// One CSV file of an export read strictly: every cell is typed, a missing value is an empty
+/// cell (what `fencing export` writes for NULL) and only where the column allows one, and any
+/// other cell that does not parse is an error naming the file, the line and the column.
+struct StrictCsv {
+    path: std::path::PathBuf,
+    reader: csv::Reader<std::fs::File>,
+    headers: BTreeMap<String, usize>,
+}
+
+impl StrictCsv {
+    fn open(path: std::path::PathBuf) -> Result<Self, ReportError> {
+        let mut reader = csv::Reader::from_path(&path).map_err(|e| ReportError::Input(format!("{}: {e}", path.display())))?;
+        let headers = reader
+            .headers()
+            .map_err(|e| ReportError::Input(format!("{}: header: {e}", path.display())))?
             .iter()
-            .map(|name| {
-                headers
-                    .get(*name)
-                    .copied()
-                    .ok_or_else(|| ReportError::Input(format!("{file}: no column `{name}`")))
-            })
-            .collect::<Result<Vec<usize>, _>>()
-    };
-    let field = |rec: &csv::StringRecord, i: usize| -> Option<String> {
-        rec.get(i).filter(|s| !s.is_empty()).map(str::to_owned)
-    };
-    let num = |rec: &csv::StringRecord, i: usize| -> Option<f64> {
-        rec.get(i).and_then(|s| s.parse::<f64>().ok())
-    };
-    let integer = |rec: &csv::StringRecord, i: usize| -> Option<i64> {
-        rec.get(i).and_then(|s| s.parse::<i64>().ok())
-    };
-    let bad = |file: &str, e: csv::Error| ReportError::Input(format!("{file}: {e}"));
+            .enumerate()
+            .map(|(i, h)| (h.to_owned(), i))
+            .collect();
+        Ok(StrictCsv { path, reader, headers })
+    }
+
+    /// The positions of the named columns, each required in the header.
+    fn columns(&self, names: &[&'static str]) -> Result<Vec<(&'static str, usize)>, ReportError> {
+        names.iter().map(|&name| self.headers.get(name).map(|&i| (name, i)).ok_or_else(|| ReportError::Input(format!("{}: no column `{name}`", self.path.display())))).collect()
+    }
+
+    /// The line a record starts on, counted from the file's bytes (right for LF and CRLF line
+    /// ends and blank lines, which the csv crate's own line count is not).
+    fn line_of(&self, rec: &csv::StringRecord) -> u64 {
+        line_at(&self.path, rec.position().map_or(0, |p| p.byte()))
+    }
+
+    fn error(&self, rec: &csv::StringRecord, column: &str, why: String) -> ReportError {
+        ReportError::Input(format!("{}: line {}, column `{column}`: {why}", self.path.display(), self.line_of(rec)))
+    }
+
+    /// The next record; a malformed row (a wrong field count, invalid UTF-8) names its line.
+    fn next(&mut self, rec: &mut csv::StringRecord) -> Result<bool, ReportError> {
+        match self.reader.read_record(rec) {
+            Ok(more) => Ok(more),
+            Err(e) => {
+                let line = line_at(&self.path, e.position().map_or(0, |p| p.byte()));
+                Err(ReportError::Input(format!("{}: line {line}: {e}", self.path.display())))
+            }
+        }
+    }
+
+    fn cell<'r>(&self, rec: &'r csv::StringRecord, (name, i): (&str, usize)) -> Result<&'r str, ReportError> {
+        rec.get(i).ok_or_else(|| self.error(rec, name, "the row has no such cell".into()))
+    }
+
+    /// Text that must be there.
+    fn text(&self, rec: &csv::StringRecord, col: (&str, usize)) -> Result<String, ReportError> {
+        match self.cell(rec, col)? {
+            "" => Err(self.error(rec, col.0, "is empty, and this column has no missing value".into())),
+            v => Ok(v.to_owned()),
+        }
+    }
+
+    /// Text, or `None` for an empty cell.
+    fn text_opt(&self, rec: &csv::StringRecord, col: (&str, usize)) -> Result<Option<String>, ReportError> {
+        Ok(Some(self.cell(rec, col)?).filter(|v| !v.is_empty()).map(str::to_owned))
+    }
+
+    /// A value of type `T`, or `None` for an empty cell; anything else that does not parse is an
+    /// error.
+    fn parse_opt<T: std::str::FromStr>(&self, rec: &csv::StringRecord, col: (&str, usize), what: &str) -> Result<Option<T>, ReportError> {
+        match self.cell(rec, col)? {
+            "" => Ok(None),
+            v => v.parse::<T>().map(Some).map_err(|_| self.error(rec, col.0, format!("`{v}` is not {what}"))),
+        }
+    }
+
+    /// A value of type `T` that must be there.
+    fn parse<T: std::str::FromStr>(&self, rec: &csv::StringRecord, col: (&str, usize), what: &str) -> Result<T, ReportError> {
+        self.parse_opt(rec, col, what)?.ok_or_else(|| self.error(rec, col.0, "is empty, and this column has no missing value".into()))
+    }
+
+    fn int(&self, rec: &csv::StringRecord, col: (&str, usize)) -> Result<i64, ReportError> {
+        self.parse(rec, col, "an integer")
+    }
+
+    fn int_opt(&self, rec: &csv::StringRecord, col: (&str, usize)) -> Result<Option<i64>, ReportError> {
+        self.parse_opt(rec, col, "an integer")
+    }
+
+    /// A finite number, or `None` for an empty cell.
+    fn num_opt(&self, rec: &csv::StringRecord, col: (&str, usize)) -> Result<Option<f64>, ReportError> {
+        match self.parse_opt::<f64>(rec, col, "a number")? {
+            Some(x) if !x.is_finite() => Err(self.error(rec, col.0, format!("{x} is not a finite number"))),
+            x => Ok(x),
+        }
+    }
+}
+
+/// Read everything from an export's `games.csv`, `frames.csv` and `answers.csv` in `dir`
+/// (`heart_rate.csv` is not needed: each game's peak is in `games.csv`), strictly: a cell that
+/// does not parse is an error naming file, line and column, never a default; an empty cell is a
+/// missing value only in a column that has them (an abort reason, a score of a game that did not
+/// end, a peak in a heart-rate dropout, a bat in a tracker dropout).
+pub fn from_csv(dir: &Path, progress: &mut dyn FnMut(&str)) -> Result<StudyData, ReportError> {
     let mut data = StudyData::default();
 
     progress("reading games.csv");
-    let (mut reader, h) = open("games.csv")?;
-    let names = [
+    let mut f = StrictCsv::open(dir.join("games.csv"))?;
+    let c = f.columns(&[
         "study",
         "participant",
         "session_id",
@@ -319,36 +395,34 @@ pub fn from_csv(dir: &Path, progress: &mut dyn FnMut(&str)) -> Result<StudyData,
         "resting_baseline_bpm",
         "walking_baseline_bpm",
         "testing_mode",
-    ];
-    let c = columns(&h, "games.csv", &names)?;
-    for rec in reader.records() {
-        let r = rec.map_err(|e| bad("games.csv", e))?;
-        let line = r.position().map_or(0, |p| p.line());
-        let synthetic = match field(&r, c[19]).as_deref() {
-            Some("1") => true,
-            Some("0") => false,
-            other => return Err(ReportError::Input(format!("games.csv line {line}, column testing_mode: {other:?} is neither 0 nor 1"))),
+    ])?;
+    let mut r = csv::StringRecord::new();
+    while f.next(&mut r)? {
+        let synthetic = match f.int(&r, c[19])? {
+            1 => true,
+            0 => false,
+            other => return Err(f.error(&r, "testing_mode", format!("{other} is neither 0 nor 1"))),
         };
         data.games.push(GameRec {
-            study: field(&r, c[0]).unwrap_or_default(),
-            participant: field(&r, c[1]).unwrap_or_default(),
-            session_id: integer(&r, c[2]).unwrap_or_default(),
-            protocol: field(&r, c[3]).unwrap_or_default(),
-            game_id: integer(&r, c[4]).unwrap_or_default(),
-            section_number: integer(&r, c[5]).unwrap_or_default(),
-            section_name: field(&r, c[6]).unwrap_or_default(),
-            game_number: integer(&r, c[7]).unwrap_or_default(),
-            order_in_session: integer(&r, c[8]).unwrap_or_default(),
-            attempt: integer(&r, c[9]).unwrap_or_default(),
-            policy: field(&r, c[10]).unwrap_or_default(),
-            status: field(&r, c[11]).unwrap_or_default(),
-            abort_reason: field(&r, c[12]),
-            repeated_reason: field(&r, c[13]),
-            score: num(&r, c[14]),
-            peak_heart_rate_bpm: num(&r, c[15]),
-            heart_rate_dropouts: integer(&r, c[16]),
-            resting_baseline_bpm: num(&r, c[17]),
-            walking_baseline_bpm: num(&r, c[18]),
+            study: f.text(&r, c[0])?,
+            participant: f.text(&r, c[1])?,
+            session_id: f.int(&r, c[2])?,
+            protocol: f.text(&r, c[3])?,
+            game_id: f.int(&r, c[4])?,
+            section_number: f.int(&r, c[5])?,
+            section_name: f.text(&r, c[6])?,
+            game_number: f.int(&r, c[7])?,
+            order_in_session: f.int(&r, c[8])?,
+            attempt: f.int(&r, c[9])?,
+            policy: f.text(&r, c[10])?,
+            status: f.text(&r, c[11])?,
+            abort_reason: f.text_opt(&r, c[12])?,
+            repeated_reason: f.text_opt(&r, c[13])?,
+            score: f.num_opt(&r, c[14])?,
+            peak_heart_rate_bpm: f.num_opt(&r, c[15])?,
+            heart_rate_dropouts: f.int_opt(&r, c[16])?,
+            resting_baseline_bpm: f.num_opt(&r, c[17])?,
+            walking_baseline_bpm: f.num_opt(&r, c[18])?,
             synthetic,
         });
     }
@@ -367,63 +441,39 @@ pub fn from_csv(dir: &Path, progress: &mut dyn FnMut(&str)) -> Result<StudyData,
     }
 
     progress("reading answers.csv");
-    let (mut reader, h) = open("answers.csv")?;
-    let names = [
-        "participant",
-        "session_id",
-        "section_number",
-        "section_policy",
-        "questionnaire",
-        "kind",
-        "item",
-        "value_text",
-        "value_number",
-    ];
-    let c = columns(&h, "answers.csv", &names)?;
-    for rec in reader.records() {
-        let r = rec.map_err(|e| bad("answers.csv", e))?;
+    let mut f = StrictCsv::open(dir.join("answers.csv"))?;
+    let c = f.columns(&["participant", "session_id", "section_number", "section_policy", "questionnaire", "kind", "item", "value_text", "value_number"])?;
+    while f.next(&mut r)? {
         data.answers.push(AnswerRec {
-            participant: field(&r, c[0]).unwrap_or_default(),
-            session_id: integer(&r, c[1]).unwrap_or_default(),
-            section_number: integer(&r, c[2]),
-            section_policy: field(&r, c[3]),
-            questionnaire: field(&r, c[4]).unwrap_or_default(),
-            kind: field(&r, c[5]).unwrap_or_default(),
-            item: field(&r, c[6]).unwrap_or_default(),
-            value_text: r.get(c[7]).unwrap_or_default().to_owned(),
-            value_number: num(&r, c[8]),
+            participant: f.text(&r, c[0])?,
+            session_id: f.int(&r, c[1])?,
+            section_number: f.int_opt(&r, c[2])?,
+            section_policy: f.text_opt(&r, c[3])?,
+            questionnaire: f.text(&r, c[4])?,
+            kind: f.text(&r, c[5])?,
+            item: f.text(&r, c[6])?,
+            // Free text may be empty (an unticked option's text, an empty "why").
+            value_text: f.cell(&r, c[7])?.to_owned(),
+            value_number: f.num_opt(&r, c[8])?,
         });
     }
 
     progress("reading frames.csv");
-    let (mut reader, h) = open("frames.csv")?;
-    let mut names = vec!["game_id".to_owned(), "time_s".to_owned()];
-    for bat in ["attacker", "defender"] {
-        for end in ["tip", "grip"] {
-            for axis in ["x", "y", "z"] {
-                names.push(format!("{bat}_{end}_{axis}"));
-            }
-        }
-    }
-    let names: Vec<&str> = names.iter().map(String::as_str).collect();
-    let c = columns(&h, "frames.csv", &names)?;
-    let mut rec = csv::StringRecord::new();
+    let mut f = StrictCsv::open(dir.join("frames.csv"))?;
+    let mut names: Vec<&'static str> = vec!["game_id", "time_s"];
+    names.extend(fencing_game::FRAME_CSV_BAT_COLUMNS);
+    let c = f.columns(&names)?;
     let mut coords = [None; 12];
-    while reader
-        .read_record(&mut rec)
-        .map_err(|e| bad("frames.csv", e))?
-    {
-        let game_id = integer(&rec, c[0])
-            .ok_or_else(|| ReportError::Input("frames.csv: a row without game_id".into()))?;
-        let time_s = num(&rec, c[1]).unwrap_or(f64::NAN);
-        for (i, x) in coords.iter_mut().enumerate() {
-            *x = num(&rec, c[i + 2]);
+    while f.next(&mut r)? {
+        let game_id = f.int(&r, c[0])?;
+        let time_s: f64 = f.parse(&r, c[1], "a number")?;
+        if !time_s.is_finite() {
+            return Err(f.error(&r, "time_s", format!("{time_s} is not a finite number")));
         }
-        data.frames.entry(game_id).or_default().push(FrameRec {
-            time_s,
-            person: centre(&coords[..6]),
-            robot: centre(&coords[6..]),
-        });
+        for (i, x) in coords.iter_mut().enumerate() {
+            *x = f.num_opt(&r, c[i + 2])?;
+        }
+        data.frames.entry(game_id).or_default().push(FrameRec { time_s, person: centre(&coords[..6]), robot: centre(&coords[6..]) });
         data.frame_rows += 1;
         if data.frame_rows % 100_000 == 0 {
             progress(&format!("reading frames.csv: {} rows", data.frame_rows));
