@@ -6,8 +6,11 @@
 //! what its column holds are errors naming the file, the line (1-based, the header is line 1)
 //! and the column.
 
+use std::cell::RefCell;
+use std::collections::VecDeque;
 use std::io::Read;
 use std::path::{Path, PathBuf};
+use std::rc::Rc;
 
 /// Why a table could not be read.
 #[derive(Debug, thiserror::Error)]
@@ -54,9 +57,66 @@ pub enum TableError {
     },
 }
 
+/// Where the input's line-end bytes are, noted as the csv reader pulls bytes through: a record's
+/// line is counted from them, because the csv crate's own line count is wrong for CRLF files and
+/// blank lines (it counts a CRLF record as starting on the line before).
+#[derive(Debug, Default)]
+struct LineEnds {
+    /// Offsets of the `\r` and `\n` bytes not yet passed (`true`: a `\n`), in order.
+    marks: VecDeque<(u64, bool)>,
+    /// `\n` bytes before the first mark still held.
+    newlines_passed: u64,
+}
+
+impl LineEnds {
+    /// The 1-based line of the record the csv crate places at byte `byte`: the crate puts a
+    /// record's start just after the previous record's first terminator byte (on the `\n` of a
+    /// CRLF, before any blank lines it skipped), so line-end bytes there are skipped first.
+    /// Records come in order, so the marks before it are dropped as they are counted.
+    fn line_at(&mut self, byte: u64) -> u64 {
+        let mut at = byte;
+        loop {
+            while let Some(&(offset, newline)) = self.marks.front() {
+                if offset >= at {
+                    break;
+                }
+                self.marks.pop_front();
+                self.newlines_passed += u64::from(newline);
+            }
+            match self.marks.front() {
+                Some(&(offset, _)) if offset == at => at += 1,
+                _ => break,
+            }
+        }
+        1 + self.newlines_passed
+    }
+}
+
+/// The input, noting its line ends into a shared [`LineEnds`].
+struct Noting<R> {
+    inner: R,
+    offset: u64,
+    ends: Rc<RefCell<LineEnds>>,
+}
+
+impl<R: Read> Read for Noting<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        let mut ends = self.ends.borrow_mut();
+        for (i, &b) in buf[..n].iter().enumerate() {
+            if b == b'\n' || b == b'\r' {
+                ends.marks.push_back((self.offset + i as u64, b == b'\n'));
+            }
+        }
+        self.offset += n as u64;
+        Ok(n)
+    }
+}
+
 /// A CSV table being read row by row.
 pub struct Table<R: Read> {
-    reader: csv::Reader<R>,
+    reader: csv::Reader<Noting<R>>,
+    ends: Rc<RefCell<LineEnds>>,
     headers: csv::StringRecord,
     path: PathBuf,
     record: csv::StringRecord,
@@ -74,9 +134,10 @@ impl Table<std::fs::File> {
 impl<R: Read> Table<R> {
     /// Read a table from `input`; `path` names it in errors. Reads the header.
     pub fn from_reader(input: R, path: &Path) -> Result<Self, TableError> {
-        let mut reader = csv::ReaderBuilder::new().has_headers(true).trim(csv::Trim::All).from_reader(input);
-        let headers = reader.headers().map_err(|e| csv_error(path, &e))?.clone();
-        Ok(Table { reader, headers, path: path.to_owned(), record: csv::StringRecord::new(), rows: 0 })
+        let ends = Rc::new(RefCell::new(LineEnds::default()));
+        let mut reader = csv::ReaderBuilder::new().has_headers(true).trim(csv::Trim::All).from_reader(Noting { inner: input, offset: 0, ends: ends.clone() });
+        let headers = reader.headers().map_err(|e| csv_error(path, &e, 1))?.clone();
+        Ok(Table { reader, ends, headers, path: path.to_owned(), record: csv::StringRecord::new(), rows: 0 })
     }
 
     /// The positions of `names` in the header; a missing one is an error naming all of them.
@@ -103,9 +164,12 @@ impl<R: Read> Table<R> {
         match self.reader.read_record(&mut self.record) {
             Ok(true) => {}
             Ok(false) => return Ok(None),
-            Err(e) => return Err(csv_error(&self.path, &e)),
+            Err(e) => {
+                let line = e.position().map_or(self.rows + 2, |p| self.ends.borrow_mut().line_at(p.byte()));
+                return Err(csv_error(&self.path, &e, line));
+            }
         }
-        let line = self.record.position().map_or(self.rows + 2, csv::Position::line);
+        let line = self.record.position().map_or(self.rows + 2, |p| self.ends.borrow_mut().line_at(p.byte()));
         self.rows += 1;
         Ok(Some(Row { record: &self.record, path: &self.path, line }))
     }
@@ -157,8 +221,8 @@ impl Row<'_> {
     }
 }
 
-fn csv_error(path: &Path, e: &csv::Error) -> TableError {
-    let line = e.position().map_or(0, csv::Position::line);
+/// The table error of a csv error at `line`.
+fn csv_error(path: &Path, e: &csv::Error, line: u64) -> TableError {
     match e.kind() {
         csv::ErrorKind::Io(io) => TableError::Read { path: path.to_owned(), message: io.to_string() },
         csv::ErrorKind::UnequalLengths { expected_len, len, .. } => TableError::Row {
@@ -168,5 +232,47 @@ fn csv_error(path: &Path, e: &csv::Error) -> TableError {
         },
         csv::ErrorKind::Utf8 { .. } => TableError::Row { path: path.to_owned(), line, reason: "not valid UTF-8".into() },
         _ => TableError::Row { path: path.to_owned(), line, reason: e.to_string() },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The line of each data row of `text`, and the error line of a malformed one.
+    fn lines(text: &str) -> Vec<Result<u64, u64>> {
+        let mut t = Table::from_reader(text.as_bytes(), Path::new("t.csv")).unwrap();
+        let mut out = Vec::new();
+        loop {
+            match t.next_row() {
+                Ok(Some(row)) => out.push(Ok(row.line())),
+                Ok(None) => break,
+                Err(TableError::Row { line, .. }) => {
+                    out.push(Err(line));
+                    break;
+                }
+                Err(e) => panic!("{e}"),
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn lines_are_counted_right_for_lf_crlf_blank_lines_and_quoted_newlines() {
+        assert_eq!(lines("a,b\n1,2\n3,4\n"), [Ok(2), Ok(3)]);
+        assert_eq!(lines("a,b\r\n1,2\r\n3,4\r\n"), [Ok(2), Ok(3)]);
+        assert_eq!(lines("a,b\r\n\r\n1,2\r\n\r\n\r\n3,4"), [Ok(3), Ok(6)]);
+        assert_eq!(lines("a,b\n\n1,2\n3,4\n"), [Ok(3), Ok(4)]);
+        assert_eq!(lines("a,b\n\"x\ny\",2\n3,4\n"), [Ok(2), Ok(4)], "a quoted newline is inside its record");
+        assert_eq!(lines("a,b\r\n1,2\r\n3\r\n"), [Ok(2), Err(3)], "a short row is named by its own line");
+    }
+
+    #[test]
+    fn a_bad_cell_of_a_crlf_file_names_its_line_not_the_one_before() {
+        let mut t = Table::from_reader("t,x\r\n0,1\r\n1,abc\r\n".as_bytes(), Path::new("t.csv")).unwrap();
+        let [x] = t.columns(["x"]).unwrap();
+        assert!(t.next_row().unwrap().unwrap().number(x, "x").is_ok());
+        let e = t.next_row().unwrap().unwrap().number(x, "x").unwrap_err().to_string();
+        assert!(e.contains("line 3, column `x`"), "{e}");
     }
 }
