@@ -7,8 +7,7 @@
 //! **What is fitted and what is not.** The literature figures of the population (reaction
 //! times, Fitts' law, motor noise, the decision interval) stay where their sources put them; the
 //! fit moves only the ranges the project had to guess ([`FIT_PARAMETERS`]: peak speed,
-//! aggression, exploration, learning rate, the first planned hold, fatigue, and how far off the
-//! person's first guess of the invisible target is). Each is a uniform
+//! aggression, exploration, learning rate, the first planned hold, fatigue). Each is a uniform
 //! range `[lo, lo + span]` (fatigue: `[c/2, 3c/2]`), and the search runs on a unit cube mapped
 //! linearly onto the bounds written beside each parameter.
 //!
@@ -245,7 +244,7 @@ pub struct FitParameter {
 /// What the fit moves, in the order of the search vector. The bounds are ours: wide enough to
 /// hold every plausible person, and human where a figure of people exists (a bat's peak speed
 /// up to 5 m/s: see `HumanMotion`).
-pub const FIT_PARAMETERS: [FitParameter; 12] = [
+pub const FIT_PARAMETERS: [FitParameter; 11] = [
     FitParameter { name: "peak_speed_mps.lo", lo: 1.0, hi: 3.0 },
     FitParameter { name: "peak_speed_mps.span", lo: 0.0, hi: 2.0 },
     FitParameter { name: "aggression.lo", lo: 0.0, hi: 0.8 },
@@ -257,9 +256,6 @@ pub const FIT_PARAMETERS: [FitParameter; 12] = [
     FitParameter { name: "hold_prior_s.lo", lo: 0.1, hi: 1.0 },
     FitParameter { name: "hold_prior_s.span", lo: 0.0, hi: 1.5 },
     FitParameter { name: "fatigue_per_game.centre", lo: 0.0, hi: 0.03 },
-    // How far off the person's first guess of the invisible target is: what there is to learn
-    // from the tones over the games (the seed's learning curve).
-    FitParameter { name: "belief_offset_sd_m", lo: 0.0, hi: 0.2 },
 ];
 
 /// The parameter values at the unit-cube point `x` (clamped into the cube).
@@ -278,7 +274,6 @@ pub fn population_at(base: &PersonPopulation, x: &[f64]) -> PersonPopulation {
     p.learning_rate = range(v[6], v[7], 1.0);
     p.hold_prior_s = range(v[8], v[9], 3.0);
     p.fatigue_per_game = Dist::Uniform { lo: (0.5 * v[10]) as f32, hi: (1.5 * v[10]) as f32 };
-    p.belief_offset_sd_m = Dist::Fixed { value: v[11] as f32 };
     p
 }
 
@@ -294,8 +289,7 @@ pub fn point_of(population: &PersonPopulation) -> Vec<f64> {
     let (g, h) = lo_span(&population.learning_rate);
     let (i, j) = lo_span(&population.hold_prior_s);
     let (flo, fhi) = population.fatigue_per_game.range();
-    let (blo, bhi) = population.belief_offset_sd_m.range();
-    let values = [a, b, c, d, e, f, g, h, i, j, f64::from(flo + fhi) / 2.0, f64::from(blo + bhi) / 2.0];
+    let values = [a, b, c, d, e, f, g, h, i, j, f64::from(flo + fhi) / 2.0];
     FIT_PARAMETERS.iter().zip(values).map(|(p, v)| ((v - p.lo) / (p.hi - p.lo)).clamp(0.0, 1.0)).collect()
 }
 
