@@ -147,3 +147,20 @@ fn bad_input_is_an_error_naming_line_and_column_never_a_panic() {
     let (ok, _, err) = fencing(&["track", "--in", coded.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(ok, "{err}");
 }
+
+#[test]
+fn a_recording_starting_near_zero_says_when_its_estimates_were_taken() {
+    // Samples from 0 ns: the first ones were measured (timestamp − 20 ms latency) before the
+    // clock's zero. Their rows carry the time the estimate was taken at, never a negative time
+    // with numbers taken at 0.
+    let config = SimulatedTrackerConfig { seed: 3, start_time_ns: 0, ..SimulatedTrackerConfig::default() };
+    let mut s = SyntheticTrackerStream::new(Strategy::Stab, 3, config).unwrap();
+    let samples: Vec<TrackerSample> = (0..50).map(|_| s.next_sample()).collect();
+    let filter = BatFilterConfig::default();
+    let latency_ns = (filter.assumed_latency_s * 1e9).round() as i64;
+    assert!(latency_ns > 0 && (samples[0].timestamp_ns as i64) < latency_ns, "the recording starts within the latency");
+    for (row, sample) in filter_rows(&filter, &samples).iter().zip(&samples) {
+        assert!(row.estimate_time_ns >= 0, "row at {} ns: estimate time {}", sample.timestamp_ns, row.estimate_time_ns);
+        assert_eq!(row.estimate_time_ns, (sample.timestamp_ns as i64 - latency_ns).max(0));
+    }
+}

@@ -136,7 +136,7 @@ impl<R: Read> Table<R> {
     pub fn from_reader(input: R, path: &Path) -> Result<Self, TableError> {
         let ends = Rc::new(RefCell::new(LineEnds::default()));
         let mut reader = csv::ReaderBuilder::new().has_headers(true).trim(csv::Trim::All).from_reader(Noting { inner: input, offset: 0, ends: ends.clone() });
-        let headers = reader.headers().map_err(|e| csv_error(path, &e, 1))?.clone();
+        let headers = reader.headers().map_err(|e| csv_error(path, &e, 1, None))?.clone();
         Ok(Table { reader, ends, headers, path: path.to_owned(), record: csv::StringRecord::new(), rows: 0 })
     }
 
@@ -166,7 +166,7 @@ impl<R: Read> Table<R> {
             Ok(false) => return Ok(None),
             Err(e) => {
                 let line = e.position().map_or(self.rows + 2, |p| self.ends.borrow_mut().line_at(p.byte()));
-                return Err(csv_error(&self.path, &e, line));
+                return Err(csv_error(&self.path, &e, line, Some(&self.headers)));
             }
         }
         let line = self.record.position().map_or(self.rows + 2, |p| self.ends.borrow_mut().line_at(p.byte()));
@@ -221,8 +221,9 @@ impl Row<'_> {
     }
 }
 
-/// The table error of a csv error at `line`.
-fn csv_error(path: &Path, e: &csv::Error, line: u64) -> TableError {
+/// The table error of a csv error at `line`; a cell that is not UTF-8 is named by its column
+/// (from `headers`, once they are read).
+fn csv_error(path: &Path, e: &csv::Error, line: u64, headers: Option<&csv::StringRecord>) -> TableError {
     match e.kind() {
         csv::ErrorKind::Io(io) => TableError::Read { path: path.to_owned(), message: io.to_string() },
         csv::ErrorKind::UnequalLengths { expected_len, len, .. } => TableError::Row {
@@ -230,7 +231,10 @@ fn csv_error(path: &Path, e: &csv::Error, line: u64) -> TableError {
             line,
             reason: format!("{len} fields, but the header has {expected_len}"),
         },
-        csv::ErrorKind::Utf8 { .. } => TableError::Row { path: path.to_owned(), line, reason: "not valid UTF-8".into() },
+        csv::ErrorKind::Utf8 { err, .. } => match headers.and_then(|h| h.get(err.field())) {
+            Some(column) => TableError::Cell { path: path.to_owned(), line, column: column.to_owned(), reason: "not valid UTF-8".into() },
+            None => TableError::Row { path: path.to_owned(), line, reason: format!("field {} is not valid UTF-8", err.field() + 1) },
+        },
         _ => TableError::Row { path: path.to_owned(), line, reason: e.to_string() },
     }
 }
@@ -265,6 +269,14 @@ mod tests {
         assert_eq!(lines("a,b\n\n1,2\n3,4\n"), [Ok(3), Ok(4)]);
         assert_eq!(lines("a,b\n\"x\ny\",2\n3,4\n"), [Ok(2), Ok(4)], "a quoted newline is inside its record");
         assert_eq!(lines("a,b\r\n1,2\r\n3\r\n"), [Ok(2), Err(3)], "a short row is named by its own line");
+    }
+
+    #[test]
+    fn a_cell_that_is_not_utf8_is_named_by_line_and_column() {
+        let mut t = Table::from_reader(&b"t,x\r\n0,1\r\n1,\xff\xfe\r\n"[..], Path::new("t.csv")).unwrap();
+        assert!(t.next_row().is_ok());
+        let e = t.next_row().err().expect("invalid UTF-8 is refused").to_string();
+        assert!(e.contains("line 3, column `x`") && e.contains("UTF-8"), "{e}");
     }
 
     #[test]

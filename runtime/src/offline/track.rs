@@ -226,8 +226,11 @@ pub fn filter_rows(config: &BatFilterConfig, samples: &[TrackerSample]) -> Vec<S
         .iter()
         .map(|s| {
             let outcome = filter.update(s);
-            let t = estimate_time_ns(config, s.timestamp_ns);
-            let e = filter.estimate_at(t.max(0) as u64);
+            // The estimate is for the moment the sample was measured (its timestamp less the
+            // assumed latency); the monotonic clock starts at 0, so a sample measured "before"
+            // it is estimated at 0, and the row says so rather than a time it was not taken at.
+            let t = estimate_time_ns(config, s.timestamp_ns).max(0);
+            let e = filter.estimate_at(t as u64);
             let status = match e.status {
                 TrackStatus::NoTrack => "no_track",
                 TrackStatus::Tracking => "tracking",
