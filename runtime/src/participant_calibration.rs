@@ -295,6 +295,12 @@ pub fn calibrate_participant(config: &ParticipantCalibrationConfig, start: &Part
         let f = figures(&replay_all(r, p));
         (objective(&f, &TOLERANCES), f)
     };
+    // A replay must answer every questionnaire validly, as the session did.
+    for (r, s) in fit.iter().zip(replay_all(&fit, start)) {
+        if let Some(why) = s.refused.first() {
+            return Err(format!("participant seed {}: the replay's answers were refused: {why}", r.recording.seed));
+        }
+    }
     let x0 = point_of(start);
     let (start_objective, start_fit) = score(start, &fit);
     progress(&format!("start: objective {start_objective:.3}"));

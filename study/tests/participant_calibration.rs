@@ -61,6 +61,7 @@ fn a_replay_with_the_sessions_own_participant_gives_back_the_store() {
         again.sort();
         assert!(!stored.is_empty());
         assert_eq!(stored, again, "{id}: answers");
+        assert!(r.refused.is_empty(), "{id}: {:?}", r.refused);
         let traits: String = conn.query_row("SELECT synthetic_participant FROM sessions WHERE participant_id = ?1", [id], |row| row.get(0)).unwrap();
         let traits: fencing_study::session::ParticipantTraits = serde_json::from_str(&traits).unwrap();
         assert_eq!(traits, population.draw(rec.seed), "{id}: the stored traits are the session's participant");

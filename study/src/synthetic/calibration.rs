@@ -136,6 +136,9 @@ pub struct ReplayedSession {
     pub game_peaks: Vec<(usize, Option<u16>)>,
     /// Every questionnaire's answers, as the store would keep them.
     pub answers: Vec<AnswerRec>,
+    /// Questionnaires the participant did not answer, or answered invalidly, with the reason
+    /// (the session would have refused them: a replay that has any is not the session's).
+    pub refused: Vec<String>,
 }
 
 fn mean_rate(samples: &[HeartRateSample]) -> Option<f64> {
@@ -178,6 +181,7 @@ pub fn replay(recording: &SessionRecording, traits: &ParticipantTraits) -> Repla
     let game_peaks: Vec<(usize, Option<u16>)> = section_games.iter().copied().zip(playing_peaks[skip..].iter().copied()).collect();
     let mut participant = SyntheticParticipant::with_traits(*traits, &[]);
     let mut answers = Vec::new();
+    let mut refused = Vec::new();
     for (q, h) in &recording.asked {
         // The history with the replayed heart: the peaks of the games played so far.
         let mut h = h.clone();
@@ -189,8 +193,17 @@ pub fn replay(recording: &SessionRecording, traits: &ParticipantTraits) -> Repla
                 k += 1;
             }
         }
-        let Some(form) = participant.answer(q, &h) else { continue };
-        let Ok(valid) = q.validate(&form) else { continue };
+        let Some(form) = participant.answer(q, &h) else {
+            refused.push(format!("{}: no answers", q.id));
+            continue;
+        };
+        let valid = match q.validate(&form) {
+            Ok(v) => v,
+            Err(e) => {
+                refused.push(format!("{}: {e}", q.id));
+                continue;
+            }
+        };
         let section_number = q.id.strip_prefix("section-").and_then(|r| r.split('/').next()).and_then(|n| n.parse::<i64>().ok());
         for row in valid.to_rows(q) {
             answers.push(AnswerRec {
@@ -206,7 +219,7 @@ pub fn replay(recording: &SessionRecording, traits: &ParticipantTraits) -> Repla
             });
         }
     }
-    ReplayedSession { resting_bpm, walking_bpm, game_peaks, answers }
+    ReplayedSession { resting_bpm, walking_bpm, game_peaks, answers, refused }
 }
 
 /// The study figures the fit compares with the seed's.
