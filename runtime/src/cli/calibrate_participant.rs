@@ -24,9 +24,13 @@ pub struct Args {
     /// or `smoke` (2 + 1 + 1, 2 generations: what CI runs).
     #[arg(long, default_value = "full")]
     preset: String,
-    /// Generations (default: the preset's).
+    /// Generations (default: the preset's). 0: no search, the figures of the --start population
+    /// on the recorded studies alone.
     #[arg(long)]
     generations: Option<u32>,
+    /// Participants of the held-out study one (default: the preset's, 16 for full).
+    #[arg(long)]
+    held_out: Option<u32>,
     /// Start from this population file (default: the prior, `ParticipantPopulation::default()`,
     /// which is where the shipped fit started: the default run reproduces it).
     #[arg(long)]
@@ -60,6 +64,9 @@ pub fn run(args: Args) -> Result<(), String> {
     };
     if let Some(g) = args.generations {
         config.generations = g;
+    }
+    if let Some(n) = args.held_out {
+        config.held_out_participants = n;
     }
     let start = match &args.start {
         Some(path) => ParticipantPopulation::load(path).map_err(|e| e.to_string())?,
