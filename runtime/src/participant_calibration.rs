@@ -36,7 +36,7 @@ use fencing_study::protocol::Protocol;
 use fencing_study::report::bench::{study_one_protocol, STUDY_POLICIES};
 use fencing_study::session::{run_session, ParticipantPopulation, ScriptedCommands, SessionOptions};
 use fencing_study::store::Store;
-use fencing_study::synthetic::calibration::{figures, misses, objective, replay, ParticipantFigures, RecordingHeartRate, RecordingRespondent, ReplayedSession, SessionRecording, SEED_FIGURES, TOLERANCES};
+use fencing_study::synthetic::calibration::{figures, misses, objective, replay, section_games, ParticipantFigures, RecordingHeartRate, RecordingRespondent, ReplayedSession, SessionRecording, SEED_FIGURES, TOLERANCES};
 use serde::{Deserialize, Serialize};
 
 use crate::cma_es::CmaEs;
@@ -104,10 +104,10 @@ pub fn population_at(base: &ParticipantPopulation, x: &[f64]) -> ParticipantPopu
     p.penalty_bump_bpm = Dist::Uniform { lo: 0.5 * v[4], hi: 1.5 * v[4] };
     p.heart_reactivity = Dist::Uniform { lo: v[5], hi: v[5] + v[6] };
     p.acceptance = Dist::Normal { mean: 0.0, sd: v[7], lo: -2.0, hi: 2.0 };
-    p.tam_centre.copy_from_slice(&v[8..15]);
-    p.tam_noise_sd.copy_from_slice(&v[15..22]);
+    p.answers.tam_centre.copy_from_slice(&v[8..15]);
+    p.answers.tam_noise_sd.copy_from_slice(&v[15..22]);
     p.challenge_seeking = Dist::Normal { mean: v[22], sd: v[23], lo: -2.0, hi: 3.0 };
-    p.impression_noise_sd = v[24];
+    p.answers.impression_noise_sd = v[24];
     p
 }
 
@@ -126,9 +126,9 @@ pub fn point_of(p: &ParticipantPopulation) -> Vec<f64> {
     };
     let (rlo, rhi) = p.heart_reactivity.range();
     let mut values = vec![mean(&p.exertion_bpm_per_mps), sd(&p.exertion_bpm_per_mps), mean(&p.arousal_bpm), sd(&p.arousal_bpm), 0.5 * (blo + bhi), rlo, rhi - rlo, sd(&p.acceptance)];
-    values.extend_from_slice(&p.tam_centre);
-    values.extend_from_slice(&p.tam_noise_sd);
-    values.extend_from_slice(&[mean(&p.challenge_seeking), sd(&p.challenge_seeking), p.impression_noise_sd]);
+    values.extend_from_slice(&p.answers.tam_centre);
+    values.extend_from_slice(&p.answers.tam_noise_sd);
+    values.extend_from_slice(&[mean(&p.challenge_seeking), sd(&p.challenge_seeking), p.answers.impression_noise_sd]);
     FIT_PARAMETERS.iter().zip(values).map(|(q, v)| ((f64::from(v) - q.lo) / (q.hi - q.lo)).clamp(0.0, 1.0)).collect()
 }
 
@@ -231,7 +231,8 @@ fn record(protocol: &Protocol, ids: &[String], db: &Path, settings: &SimulationS
                     if report.resumed {
                         return Err(format!("{id}: {} already holds this participant's session; calibrate into a fresh folder", db.display()));
                     }
-                    let recording = SessionRecording { seed, stretches: take(&stretches)?, asked: take(&asked)? };
+                    let section_games = section_games(&store, report.session_id).map_err(|e| e.to_string())?;
+                    let recording = SessionRecording { seed, stretches: take(&stretches)?, asked: take(&asked)?, section_games };
                     progress(&format!("{id}: {} sections recorded ({})", report.section_order.len(), report.section_order.join(", ")));
                     Ok(Recorded { recording, section_order: report.section_order })
                 })();
@@ -255,21 +256,26 @@ fn replay_all(recorded: &[Recorded], population: &ParticipantPopulation) -> Vec<
     recorded.iter().map(|r| replay(&r.recording, &population.draw(r.recording.seed))).collect()
 }
 
-/// Short question 4's shares in a replayed study two.
-fn intelligent_shares(recorded: &[Recorded], replayed: &[ReplayedSession]) -> StudyTwoChoice {
+/// Short question 4's shares in a replayed study two. The answers are the replay's own, so one
+/// that names no section played is a defect of the replay, and an error.
+fn intelligent_shares(recorded: &[Recorded], replayed: &[ReplayedSession]) -> Result<StudyTwoChoice, String> {
     let (mut rl, mut heuristic, mut equally) = (0usize, 0usize, 0usize);
     for (r, s) in recorded.iter().zip(replayed) {
         let Some(choice) = s.answers.iter().find(|a| a.item == "sq4.choice") else { continue };
+        if choice.value_text == "equally" {
+            equally += 1;
+            continue;
+        }
         let policy = choice.value_text.strip_prefix("section-").and_then(|n| n.parse::<usize>().ok()).and_then(|n| r.section_order.get(n.wrapping_sub(1)));
         match policy.map(String::as_str) {
             Some("heuristic") => heuristic += 1,
             Some(_) => rl += 1,
-            None => equally += 1,
+            None => return Err(format!("participant seed {}: sq4.choice `{}` names no section played", r.recording.seed, choice.value_text)),
         }
     }
     let n = rl + heuristic + equally;
     let share = |k: usize| if n == 0 { f64::NAN } else { k as f64 / n as f64 };
-    StudyTwoChoice { rl: share(rl), heuristic: share(heuristic), equally: share(equally), n }
+    Ok(StudyTwoChoice { rl: share(rl), heuristic: share(heuristic), equally: share(equally), n })
 }
 
 /// Run the calibration in `out` (created; its stores must not exist yet), starting from `start`.
@@ -296,13 +302,15 @@ pub fn calibrate_participant(config: &ParticipantCalibrationConfig, start: &Part
         (objective(&f, &TOLERANCES), f)
     };
     // A replay must answer every questionnaire validly, as the session did.
-    for (r, s) in fit.iter().zip(replay_all(&fit, start)) {
+    let start_replays = replay_all(&fit, start);
+    for (r, s) in fit.iter().zip(&start_replays) {
         if let Some(why) = s.refused.first() {
             return Err(format!("participant seed {}: the replay's answers were refused: {why}", r.recording.seed));
         }
     }
+    let start_fit = figures(&start_replays);
+    let start_objective = objective(&start_fit, &TOLERANCES);
     let x0 = point_of(start);
-    let (start_objective, start_fit) = score(start, &fit);
     progress(&format!("start: objective {start_objective:.3}"));
     let lambda = 4 + (3.0 * (FIT_PARAMETERS.len() as f64).ln()).floor() as usize;
     let mut cma = CmaEs::new(&x0, config.sigma, lambda, config.seed);
@@ -332,7 +340,7 @@ pub fn calibrate_participant(config: &ParticipantCalibrationConfig, start: &Part
     let (fitted_objective, fitted_fit) = score(&fitted, &fit);
     let (start_held_objective, start_held_out) = score(start, &held_out);
     let (held_objective, fitted_held_out) = score(&fitted, &held_out);
-    let study_two_intelligent_shares = intelligent_shares(&two, &replay_all(&two, &fitted));
+    let study_two_intelligent_shares = intelligent_shares(&two, &replay_all(&two, &fitted))?;
     let report = ParticipantCalibrationReport {
         config: config.clone(),
         fitted: FIT_PARAMETERS.iter().zip(&best_x).map(|(p, &u)| (p.name.to_owned(), value(p, u))).collect(),

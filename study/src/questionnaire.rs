@@ -248,6 +248,12 @@ impl fmt::Display for AnswerErrors {
 }
 
 impl Questionnaire {
+    /// The section this questionnaire follows (its id is `section-N/…`), `None` for the end
+    /// questionnaires (`end/…`).
+    pub fn section_number(&self) -> Option<usize> {
+        self.id.strip_prefix("section-")?.split('/').next()?.parse().ok()
+    }
+
     /// Check a submission and return the answers as values, or every problem with it.
     ///
     /// Never panics on any input: the strings come from outside.

@@ -1,6 +1,7 @@
 //! The participant calibration's replay is faithful: replaying a recorded synthetic session with
-//! the participant it was played with gives back the stored peaks and answers exactly, and the
-//! figures the fit computes on it are the report's figures on the store.
+//! the participant it was played with gives back the stored peaks and answers exactly (a game
+//! the loop aborted included), and the figures the fit computes on it are the report's figures
+//! on the store.
 
 use std::sync::{Arc, Mutex};
 
@@ -10,7 +11,7 @@ use fencing_study::report::{report_with, ReportInput};
 use fencing_study::scripted_game::{Script, ScriptedGame};
 use fencing_study::session::{default_seed, run_session, ParticipantPopulation, ScriptedCommands, SessionOptions};
 use fencing_study::store::Store;
-use fencing_study::synthetic::calibration::{figures, replay, RecordingHeartRate, RecordingRespondent, SessionRecording};
+use fencing_study::synthetic::calibration::{figures, replay, section_games, RecordingHeartRate, RecordingRespondent, SessionRecording};
 
 fn record(db: &std::path::Path, id: &str) -> SessionRecording {
     let protocol = study_one_protocol();
@@ -21,10 +22,17 @@ fn record(db: &std::path::Path, id: &str) -> SessionRecording {
     let asked = Arc::new(Mutex::new(Vec::new()));
     options.heart_rate = Box::new(RecordingHeartRate::new(options.heart_rate, stretches.clone()));
     options.respondent = Box::new(RecordingRespondent::new(options.respondent, asked.clone()));
-    run_session(&protocol, &participant, &mut store, &mut ScriptedGame::new(Script::ByPolicy), options).unwrap();
+    // One participant's third game is aborted by the loop and played again: its stretch of
+    // play moves the heart but is no data point, and the replay must know it.
+    let mut game = ScriptedGame::new(Script::ByPolicy);
+    if id == "SYN-002" {
+        game.abort_once = vec![3];
+    }
+    let report = run_session(&protocol, &participant, &mut store, &mut game, options).unwrap();
     let stretches = std::mem::take(&mut *stretches.lock().unwrap());
     let asked = std::mem::take(&mut *asked.lock().unwrap());
-    SessionRecording { seed: default_seed(&participant, &protocol.name), stretches, asked }
+    let section_games = section_games(&store, report.session_id).unwrap();
+    SessionRecording { seed: default_seed(&participant, &protocol.name), stretches, asked, section_games }
 }
 
 #[test]
@@ -40,12 +48,13 @@ fn a_replay_with_the_sessions_own_participant_gives_back_the_store() {
     let conn = store.connection();
     for ((id, r), rec) in ids.iter().zip(&replayed).zip(&recordings) {
         let peaks: Vec<Option<u16>> = conn
-            .prepare("SELECT g.peak_heart_rate_bpm FROM games g JOIN sessions s ON s.id = g.session_id WHERE s.participant_id = ?1 ORDER BY g.order_in_session")
+            .prepare("SELECT g.peak_heart_rate_bpm FROM games g JOIN sessions s ON s.id = g.session_id WHERE s.participant_id = ?1 AND g.status = 'completed' AND g.repeated_reason IS NULL ORDER BY g.order_in_session")
             .unwrap()
             .query_map([id], |row| row.get::<_, Option<i64>>(0))
             .unwrap()
             .map(|p| p.unwrap().map(|p| p as u16))
             .collect();
+        assert_eq!(peaks.len(), 20, "{id}: every section game");
         assert_eq!(peaks, r.game_peaks.iter().map(|g| g.1).collect::<Vec<_>>(), "{id}: peaks");
         let walking: Option<f64> = conn.query_row("SELECT walking_baseline_bpm FROM sessions WHERE participant_id = ?1", [id], |row| row.get(0)).unwrap();
         assert_eq!(walking, r.walking_bpm, "{id}: walking baseline");

@@ -27,6 +27,7 @@ use crate::questionnaire::{AnswerErrors, FormAnswers, Questionnaire};
 use crate::report::data::AnswerRec;
 use crate::report::study_one::{section_ranks, HR_GROUPS};
 use crate::session::respondent::{Respondent, SessionHistory};
+use crate::store::{Store, StoreError};
 
 /// One stretch the sensor was asked for.
 #[derive(Debug, Clone)]
@@ -123,6 +124,22 @@ pub struct SessionRecording {
     pub stretches: Vec<Stretch>,
     /// Every questionnaire, with the history it was answered on, in order.
     pub asked: Vec<(Questionnaire, SessionHistory)>,
+    /// (section, session time at the start) of every game the session counts, in order
+    /// ([`section_games`]): which stretches of play are section games and not practice, aborted
+    /// or repeated ones.
+    pub section_games: Vec<(usize, f64)>,
+}
+
+/// (section, session time at the start) of every game of `session_id` the session counts
+/// (completed, not repeated), in order: what [`SessionRecording::section_games`] holds.
+pub fn section_games(store: &Store, session_id: i64) -> Result<Vec<(usize, f64)>, StoreError> {
+    let err = |source| StoreError::Sqlite { path: store.path().to_owned(), context: "read section games".into(), source };
+    let mut stmt = store
+        .connection()
+        .prepare("SELECT section_number, session_time_start_s FROM games WHERE session_id = ?1 AND status = 'completed' AND repeated_reason IS NULL ORDER BY order_in_session, id")
+        .map_err(err)?;
+    let rows = stmt.query_map([session_id], |r| Ok((r.get::<_, i64>(0)? as usize, r.get::<_, f64>(1)?))).and_then(|r| r.collect()).map_err(err)?;
+    Ok(rows)
 }
 
 /// A session replayed for one candidate participant.
@@ -150,7 +167,7 @@ fn mean_rate(samples: &[HeartRateSample]) -> Option<f64> {
 pub fn replay(recording: &SessionRecording, traits: &ParticipantTraits) -> ReplayedSession {
     let mut sensor = SimulatedHeartRate::new(traits.heart_rate);
     let (mut resting_bpm, mut walking_bpm) = (None, None);
-    let mut playing_peaks = Vec::new();
+    let mut game_peaks = Vec::new();
     for s in &recording.stretches {
         match s {
             Stretch::Still { start_s, duration_s, phase } => {
@@ -169,16 +186,14 @@ pub fn replay(recording: &SessionRecording, traits: &ParticipantTraits) -> Repla
             }
             Stretch::Playing { start_s, duration_s, frames, tick_s } => {
                 let samples = sensor.collect(*start_s, *duration_s, Activity::Playing { frames, tick_s: *tick_s });
-                playing_peaks.push(samples.iter().filter_map(|s| s.rate_bpm).max());
+                // A section game is known by its start (the session stores the same time); a
+                // practice, aborted or repeated game moves the heart but is no data point.
+                if let Some(&(section, _)) = recording.section_games.iter().find(|g| g.1 == *start_s) {
+                    game_peaks.push((section, samples.iter().filter_map(|s| s.rate_bpm).max()));
+                }
             }
         }
     }
-    // The section games are the last ones played (the practice games come first); the final
-    // history lists them in order.
-    let last_history = recording.asked.last().map(|(_, h)| h.clone()).unwrap_or_default();
-    let section_games: Vec<usize> = last_history.sections.iter().flat_map(|s| std::iter::repeat_n(s.number, s.scores.len())).collect();
-    let skip = playing_peaks.len().saturating_sub(section_games.len());
-    let game_peaks: Vec<(usize, Option<u16>)> = section_games.iter().copied().zip(playing_peaks[skip..].iter().copied()).collect();
     let mut participant = SyntheticParticipant::with_traits(*traits, &[]);
     let mut answers = Vec::new();
     let mut refused = Vec::new();
@@ -204,7 +219,7 @@ pub fn replay(recording: &SessionRecording, traits: &ParticipantTraits) -> Repla
                 continue;
             }
         };
-        let section_number = q.id.strip_prefix("section-").and_then(|r| r.split('/').next()).and_then(|n| n.parse::<i64>().ok());
+        let section_number = q.section_number().map(|n| n as i64);
         for row in valid.to_rows(q) {
             answers.push(AnswerRec {
                 participant: recording.seed.to_string(),

@@ -33,7 +33,7 @@ use rand_distr::{Distribution, Normal};
 use fencing_policies::attackers::Strategy;
 use fencing_policies::library::PERSON;
 
-pub use population::{ParticipantPopulation, ParticipantTraits, ResponseStyle, TAM_ITEM_IDS};
+pub use population::{AnswerModel, ParticipantPopulation, ParticipantTraits, ResponseStyle, TAM_ITEM_IDS};
 
 use crate::questionnaire::{FormAnswers, ItemKind, Questionnaire, QuestionnaireKind, OTHERS};
 use crate::session::respondent::{Respondent, SectionHistory, SessionHistory};
@@ -106,9 +106,9 @@ impl SyntheticParticipant {
         let r = &self.traits.response;
         let n = section.scores.len().max(1) as f64;
         let mean_penalties = section.penalties.iter().sum::<i64>() as f64 / n;
-        let challenge = -section.mean_score() / f64::from(r.challenge_score_scale_points) + mean_penalties / f64::from(r.challenge_penalty_scale);
+        let challenge = -section.mean_score() / f64::from(r.model.challenge_score_scale_points) + mean_penalties / f64::from(r.model.challenge_penalty_scale);
         let progress = match (section.scores.first(), section.scores.last()) {
-            (Some(a), Some(b)) if section.scores.len() > 1 => (b - a) as f64 / f64::from(r.challenge_score_scale_points),
+            (Some(a), Some(b)) if section.scores.len() > 1 => (b - a) as f64 / f64::from(r.model.challenge_score_scale_points),
             _ => 0.0,
         };
         let peaks: Vec<f64> = section.peak_heart_rates_bpm.iter().flatten().map(|&p| f64::from(p)).collect();
@@ -125,7 +125,7 @@ impl SyntheticParticipant {
         let r = &self.traits.response;
         let base = match aspect {
             Aspect::Difficulty | Aspect::Intelligence => e.challenge,
-            Aspect::Enjoyment => f64::from(r.challenge_seeking) * e.challenge + f64::from(r.progress_weight) * e.progress,
+            Aspect::Enjoyment => f64::from(r.challenge_seeking) * e.challenge + f64::from(r.model.progress_weight) * e.progress,
         };
         let code = match aspect {
             Aspect::Difficulty => 1u64,
@@ -133,7 +133,7 @@ impl SyntheticParticipant {
             Aspect::Intelligence => 3,
         };
         let mut rng = ChaCha8Rng::seed_from_u64(self.traits.seed ^ 0x494d_5052_4553_5300 ^ ((e.section as u64) << 8) ^ code);
-        let sd = f64::from(r.impression_noise_sd).max(0.0);
+        let sd = f64::from(r.model.impression_noise_sd).max(0.0);
         base + Normal::new(0.0, sd).map_or(0.0, |n| n.sample(&mut rng))
     }
 }
@@ -164,11 +164,11 @@ impl Respondent for SyntheticParticipant {
 
     fn answer(&mut self, q: &Questionnaire, history: &SessionHistory) -> Option<FormAnswers> {
         let mut form = FormAnswers::new();
-        let section_number = q.id.strip_prefix("section-").and_then(|r| r.split('/').next()).and_then(|n| n.parse::<usize>().ok());
+        let section_number = q.section_number();
         let seen = experiences(self, history);
         let of = |n: usize| seen.iter().find(|e| e.section == n).copied();
         let r = self.traits.response;
-        let band = f64::from(r.equal_band);
+        let band = f64::from(r.model.equal_band);
         match q.kind {
             QuestionnaireKind::Tam => {
                 // The session's enjoyment (the section's when the TAM follows one section).
@@ -181,8 +181,8 @@ impl Respondent for SyntheticParticipant {
                     let Some(i) = TAM_ITEM_IDS.iter().position(|id| *id == item.id) else {
                         continue;
                     };
-                    let centre = f64::from(r.tam_centre[i]) + f64::from(r.acceptance) + f64::from(r.tam_enjoyment_weight) * enjoyment;
-                    let v = self.likert(centre, r.tam_noise_sd[i]);
+                    let centre = f64::from(r.model.tam_centre[i]) + f64::from(r.acceptance) + f64::from(r.model.tam_enjoyment_weight) * enjoyment;
+                    let v = self.likert(centre, r.model.tam_noise_sd[i]);
                     form.insert(item.id.clone(), vec![v]);
                 }
             }

@@ -12,7 +12,8 @@
 //!   Fig. 4.5b filled; the difficulty–enjoyment correlation of 0.6): the exertion, arousal and
 //!   penalty responses of the heart; the TAM item centres, the spread of acceptance between
 //!   people and of answers within a person; how much a person enjoys a challenge and how noisy
-//!   their impression of a section is. [`FIT_FIELDS`] lists them.
+//!   their impression of a section is (`fencing_runtime::participant_calibration::FIT_PARAMETERS`
+//!   lists them with their bounds).
 //! - **Ours** (fixed, stated): the scales that turn a section's score and penalties into the
 //!   challenge felt, the weight of progress and of the session's enjoyment, the band within which
 //!   two sections feel equal.
@@ -38,18 +39,35 @@ const ANSWER_STREAM: u64 = 0x414e_5357_4552_5331;
 /// The seven items of the modified TAM, in the order of Table 4.1.
 pub const TAM_ITEM_IDS: [&str; 7] = ["tam.pu", "tam.peou", "tam.att", "tam.itu", "tam.penj", "tam.de", "tam.ie"];
 
-/// The fields `fencing calibrate-participant` fits (everything else is literature or ours).
-pub const FIT_FIELDS: [&str; 9] = [
-    "exertion_bpm_per_mps",
-    "arousal_bpm",
-    "penalty_bump_bpm",
-    "heart_reactivity",
-    "acceptance_sd",
-    "tam_centre (7 items)",
-    "tam_noise_sd (7 items)",
-    "challenge_seeking",
-    "impression_noise_sd",
-];
+/// How answers follow from the experience: the figures every participant of a population shares
+/// (what differs per person is in [`ResponseStyle`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnswerModel {
+    /// Each TAM item's centre for a person of average acceptance who enjoyed the session as
+    /// much as the average, Likert points, in [`TAM_ITEM_IDS`] order (fitted).
+    pub tam_centre: [f32; 7],
+    /// Spread of one answer around its item's centre, Likert points, [`TAM_ITEM_IDS`] order
+    /// (fitted: items differ in how much people disagree on them, Table 4.1).
+    pub tam_noise_sd: [f32; 7],
+    /// Spread of a person's impression of a section (its difficulty, enjoyment, intelligence)
+    /// around what the games say, in units of challenge (fitted).
+    pub impression_noise_sd: f32,
+    /// Points of mean score per unit of challenge felt (ours). The challenge is felt relative to
+    /// the sections played so far (their mean is the person's reference), so the robots of a
+    /// session are judged against each other, not against an absolute scale.
+    pub challenge_score_scale_points: f32,
+    /// Penalty tones per game per unit of challenge felt (ours).
+    pub challenge_penalty_scale: f32,
+    /// Enjoyment per unit of progress (last game's score minus the first's, in score-scale
+    /// units) within a section (ours).
+    pub progress_weight: f32,
+    /// How much the session's mean enjoyment moves every TAM answer, Likert points per unit
+    /// (ours).
+    pub tam_enjoyment_weight: f32,
+    /// Two sections whose impressions differ by less than this feel equal (ours).
+    pub equal_band: f32,
+}
 
 /// The population synthetic participants are drawn from.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -73,32 +91,12 @@ pub struct ParticipantPopulation {
     /// A person's acceptance of competitive robots, added to every TAM item's centre, Likert
     /// points (fitted: its spread).
     pub acceptance: Dist,
-    /// Each TAM item's centre for a person of average acceptance who enjoyed the session as
-    /// much as the average, Likert points, in [`TAM_ITEM_IDS`] order (fitted).
-    pub tam_centre: [f32; 7],
-    /// Spread of one answer around its item's centre, Likert points, [`TAM_ITEM_IDS`] order
-    /// (fitted: items differ in how much people disagree on them, Table 4.1).
-    pub tam_noise_sd: [f32; 7],
     /// How much a section's challenge adds to its enjoyment, per unit of challenge: above 0 the
     /// person enjoys a harder robot (fitted).
     pub challenge_seeking: Dist,
-    /// Spread of a person's impression of a section (its difficulty, enjoyment, intelligence)
-    /// around what the games say, in units of challenge (fitted).
-    pub impression_noise_sd: f32,
-    /// Points of mean score per unit of challenge felt (ours). The challenge is felt relative to
-    /// the sections played so far (their mean is the person's reference), so the robots of a
-    /// session are judged against each other, not against an absolute scale.
-    pub challenge_score_scale_points: f32,
-    /// Penalty tones per game per unit of challenge felt (ours).
-    pub challenge_penalty_scale: f32,
-    /// Enjoyment per unit of progress (last game's score minus the first's, in score-scale
-    /// units) within a section (ours).
-    pub progress_weight: f32,
-    /// How much the session's mean enjoyment moves every TAM answer, Likert points per unit
-    /// (ours).
-    pub tam_enjoyment_weight: f32,
-    /// Two sections whose impressions differ by less than this feel equal (ours).
-    pub equal_band: f32,
+    /// How answers follow from the experience, the same for every person (the `[answers]`
+    /// table).
+    pub answers: AnswerModel,
 }
 
 impl Default for ParticipantPopulation {
@@ -112,15 +110,17 @@ impl Default for ParticipantPopulation {
             penalty_bump_bpm: Dist::Uniform { lo: 2.0, hi: 6.0 },
             heart_reactivity: Dist::Fixed { value: 1.0 },
             acceptance: Dist::Normal { mean: 0.0, sd: 0.6, lo: -2.0, hi: 2.0 },
-            tam_centre: [3.9, 3.3, 3.8, 3.8, 4.3, 4.2, 3.7],
-            tam_noise_sd: [0.5; 7],
             challenge_seeking: Dist::Normal { mean: 0.8, sd: 0.5, lo: -2.0, hi: 3.0 },
-            impression_noise_sd: 0.4,
-            challenge_score_scale_points: 200.0,
-            challenge_penalty_scale: 20.0,
-            progress_weight: 0.3,
-            tam_enjoyment_weight: 0.5,
-            equal_band: 0.15,
+            answers: AnswerModel {
+                tam_centre: [3.9, 3.3, 3.8, 3.8, 4.3, 4.2, 3.7],
+                tam_noise_sd: [0.5; 7],
+                impression_noise_sd: 0.4,
+                challenge_score_scale_points: 200.0,
+                challenge_penalty_scale: 20.0,
+                progress_weight: 0.3,
+                tam_enjoyment_weight: 0.5,
+                equal_band: 0.15,
+            },
         }
     }
 }
@@ -148,18 +148,18 @@ impl ParticipantPopulation {
                 Err(PopulationError::Field { field, reason: format!("{v} is not in [{lo}, {hi}]") })
             }
         };
-        for c in self.tam_centre {
+        for c in self.answers.tam_centre {
             field("tam_centre", c, 0.0, 6.0)?;
         }
-        for sd in self.tam_noise_sd {
+        for sd in self.answers.tam_noise_sd {
             field("tam_noise_sd", sd, 0.0, 3.0)?;
         }
-        field("impression_noise_sd", self.impression_noise_sd, 0.0, 5.0)?;
-        field("challenge_score_scale_points", self.challenge_score_scale_points, 1.0, 10_000.0)?;
-        field("challenge_penalty_scale", self.challenge_penalty_scale, 0.1, 10_000.0)?;
-        field("progress_weight", self.progress_weight, -5.0, 5.0)?;
-        field("tam_enjoyment_weight", self.tam_enjoyment_weight, -5.0, 5.0)?;
-        field("equal_band", self.equal_band, 0.0, 5.0)?;
+        field("impression_noise_sd", self.answers.impression_noise_sd, 0.0, 5.0)?;
+        field("challenge_score_scale_points", self.answers.challenge_score_scale_points, 1.0, 10_000.0)?;
+        field("challenge_penalty_scale", self.answers.challenge_penalty_scale, 0.1, 10_000.0)?;
+        field("progress_weight", self.answers.progress_weight, -5.0, 5.0)?;
+        field("tam_enjoyment_weight", self.answers.tam_enjoyment_weight, -5.0, 5.0)?;
+        field("equal_band", self.answers.equal_band, 0.0, 5.0)?;
         Ok(())
     }
 
@@ -195,18 +195,7 @@ impl ParticipantPopulation {
         let heart_rate = SimulatedHeartRateConfig { resting_bpm, walking_bpm, exertion_bpm_per_mps, arousal_bpm, penalty_bump_bpm, seed, ..SimulatedHeartRateConfig::default() };
         let mut answers = ChaCha8Rng::seed_from_u64(seed ^ ANSWER_STREAM);
         let a = &mut answers;
-        let response = ResponseStyle {
-            acceptance: self.acceptance.sample(a),
-            challenge_seeking: self.challenge_seeking.sample(a),
-            tam_centre: self.tam_centre,
-            tam_noise_sd: self.tam_noise_sd,
-            impression_noise_sd: self.impression_noise_sd,
-            challenge_score_scale_points: self.challenge_score_scale_points,
-            challenge_penalty_scale: self.challenge_penalty_scale,
-            progress_weight: self.progress_weight,
-            tam_enjoyment_weight: self.tam_enjoyment_weight,
-            equal_band: self.equal_band,
-        };
+        let response = ResponseStyle { acceptance: self.acceptance.sample(a), challenge_seeking: self.challenge_seeking.sample(a), model: self.answers };
         ParticipantTraits { seed, heart_rate, response }
     }
 }
@@ -218,22 +207,9 @@ pub struct ResponseStyle {
     pub acceptance: f32,
     /// Enjoyment per unit of challenge.
     pub challenge_seeking: f32,
-    /// TAM item centres ([`TAM_ITEM_IDS`] order).
-    pub tam_centre: [f32; 7],
-    /// Spread of one TAM answer, per item, Likert points.
-    pub tam_noise_sd: [f32; 7],
-    /// Spread of a section's impression, units of challenge.
-    pub impression_noise_sd: f32,
-    /// Points of mean score per unit of challenge.
-    pub challenge_score_scale_points: f32,
-    /// Penalties per game per unit of challenge.
-    pub challenge_penalty_scale: f32,
-    /// Enjoyment per unit of progress.
-    pub progress_weight: f32,
-    /// TAM points per unit of the session's enjoyment.
-    pub tam_enjoyment_weight: f32,
-    /// Impressions closer than this feel equal.
-    pub equal_band: f32,
+    /// The population's answer model (stored with the person, so a session's record says
+    /// everything its answers came from).
+    pub model: AnswerModel,
 }
 
 /// One synthetic participant besides its play: stored with its session.
