@@ -30,9 +30,7 @@
 //! the search goes on from where it stopped (with more generations, or as many as were done to
 //! write the results of a run cut short). A folder holding another configuration is refused.
 
-use std::collections::HashMap;
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
@@ -43,6 +41,7 @@ use fencing_policies::Library;
 use serde::{Deserialize, Serialize};
 
 use crate::cma_es::CmaEs;
+use crate::search_record::{Evaluated, SearchRecord};
 use crate::game_loop::setup::{derive_seed, SimulationSettings};
 use crate::simulate::{simulate, SimulateRequest};
 
@@ -378,69 +377,9 @@ pub struct CalibrationReport {
     pub population: PersonPopulation,
 }
 
-fn key(x: &[f64]) -> String {
-    x.iter().map(|v| format!("{:016x}", v.to_bits())).collect::<Vec<_>>().join("")
-}
-
-/// The run folder's record: its configuration and every evaluation so far.
-struct Record {
-    path: PathBuf,
-    file: std::fs::File,
-    cache: HashMap<String, Evaluation>,
-}
-
-impl Record {
-    fn open(dir: &Path, config: &CalibrationConfig) -> Result<Record, String> {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
-        let config_path = dir.join("config.json");
-        let wanted = serde_json::to_string_pretty(config).map_err(|e| e.to_string())?;
-        match std::fs::read_to_string(&config_path) {
-            Ok(found) => {
-                let found_config: CalibrationConfig = serde_json::from_str(&found).map_err(|e| format!("{}: {e}", config_path.display()))?;
-                // The number of generations is not part of a run's identity: the search is the
-                // same candidates in the same order however long it runs, so a run can be
-                // stopped early or extended in its folder.
-                let same = CalibrationConfig { generations: config.generations, ..found_config.clone() };
-                if &same != config {
-                    return Err(format!("{}: this folder holds a calibration with another configuration ({found_config:?}); use another --out", config_path.display()));
-                }
-            }
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-                std::fs::write(&config_path, wanted + "\n").map_err(|e| format!("{}: {e}", config_path.display()))?;
-            }
-            Err(e) => return Err(format!("{}: {e}", config_path.display())),
-        }
-        let path = dir.join("evaluations.jsonl");
-        let mut cache = HashMap::new();
-        if let Ok(text) = std::fs::read_to_string(&path) {
-            let complete = text.ends_with('\n');
-            let lines: Vec<&str> = text.lines().collect();
-            for (i, line) in lines.iter().enumerate() {
-                // A last line cut off by a killed process is played again, not an error.
-                if i + 1 == lines.len() && !complete {
-                    break;
-                }
-                let e: Evaluation = serde_json::from_str(line).map_err(|err| format!("{}:{}: {err}", path.display(), i + 1))?;
-                cache.insert(key(&e.x), e);
-            }
-            if !complete && !lines.is_empty() {
-                // Cut the partial line off (truncation, in place: the complete lines are never
-                // rewritten, so a crash here cannot lose them) so that appends start on a line
-                // of their own.
-                let keep = text.rfind('\n').map_or(0, |i| i + 1) as u64;
-                let file = std::fs::OpenOptions::new().write(true).open(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-                file.set_len(keep).and_then(|()| file.sync_all()).map_err(|e| format!("{}: {e}", path.display()))?;
-            }
-        }
-        let file = std::fs::OpenOptions::new().create(true).append(true).open(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        Ok(Record { path, file, cache })
-    }
-
-    fn append(&mut self, e: &Evaluation) -> Result<(), String> {
-        let line = serde_json::to_string(e).map_err(|err| err.to_string())? + "\n";
-        self.file.write_all(line.as_bytes()).and_then(|()| self.file.sync_data()).map_err(|err| format!("{}: {err}", self.path.display()))?;
-        self.cache.insert(key(&e.x), e.clone());
-        Ok(())
+impl Evaluated for Evaluation {
+    fn point(&self) -> &[f64] {
+        &self.x
     }
 }
 
@@ -461,7 +400,10 @@ pub fn calibrate(config: &CalibrationConfig, library: &Library, settings: &Simul
     if !(config.speed_scale.is_finite() && config.speed_scale > 0.0 && config.speed_scale <= 1.0) {
         return Err(format!("speed scale {}: must be in (0, 1]", config.speed_scale));
     }
-    let mut record = Record::open(dir, config)?;
+    // The number of generations is not part of a run's identity: the search is the same
+    // candidates in the same order however long it runs, so a run can be stopped early or
+    // extended in its folder.
+    let mut record: SearchRecord<Evaluation> = SearchRecord::open(dir, config, |c| CalibrationConfig { generations: 0, ..c.clone() })?;
     let mut scaled = *settings;
     scaled.speed_scale = config.speed_scale;
     let settings = &scaled;
@@ -481,7 +423,7 @@ pub fn calibrate(config: &CalibrationConfig, library: &Library, settings: &Simul
         let mut values = Vec::with_capacity(candidates.len());
         for x in candidates {
             let outside: f64 = x.iter().map(|u| (u - u.clamp(0.0, 1.0)).powi(2)).sum();
-            let (evaluation, was_resumed) = match record.cache.get(&key(&x)) {
+            let (evaluation, was_resumed) = match record.get(&x) {
                 Some(e) => (e.clone(), true),
                 None => {
                     let stats = study(&population_at(&base, &x), &config.defender, config.seed)?;

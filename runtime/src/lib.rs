@@ -40,6 +40,8 @@ pub mod realtime;
 pub mod recorder;
 pub mod robot;
 pub mod session;
+pub mod search_record;
 pub mod simulate;
+pub mod sysid;
 pub mod topics;
 pub mod train;

@@ -53,6 +53,9 @@ enum Command {
     /// Fit the synthetic participant's heart and answers to the seed's published shares
     /// (Table 4.1, section 4.4.1) on a recorded synthetic study one (CMA-ES).
     CalibrateParticipant(cli::calibrate_participant::Args),
+    /// System identification of the arm and its controller (seed 4.3.4): excitation sequences,
+    /// recordings, and the CMA-ES fit of the plant's parameters and the controller's gains.
+    Sysid(cli::sysid::Args),
 }
 
 fn main() -> ExitCode {
@@ -71,6 +74,7 @@ fn main() -> ExitCode {
         Command::Bench(args) => cli::bench::run(args),
         Command::Train(args) => cli::train::run(args),
         Command::Policy(args) => cli::policy::run(args),
+        Command::Sysid(args) => cli::sysid::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -42,13 +42,16 @@ pub struct Args {
     /// (default: no sensor).
     #[arg(long)]
     heart_rate_service: Option<String>,
+    /// The simulated arm's identified parameters (`fencing sysid fit`; default: the runtime's).
+    #[arg(long)]
+    arm_params: Option<PathBuf>,
     /// Print JSON instead of text.
     #[arg(long)]
     json: bool,
 }
 
 pub fn run(args: Args) -> Result<(), String> {
-    let Args { protocol, participant, synthetic, db, seed, web, tracker_service, audio, heart_rate_service, json } = args;
+    let Args { protocol, participant, synthetic, db, seed, web, tracker_service, audio, heart_rate_service, arm_params, json } = args;
     let library = fencing_policies::Library::shipped();
     let known = library.names(fencing_policies::Role::Defender);
     let protocol = match protocol {
@@ -57,7 +60,8 @@ pub fn run(args: Args) -> Result<(), String> {
     };
     let participant = ParticipantId::parse(&participant).map_err(|e| e.to_string())?;
     let web = web.unwrap_or_else(|| if synthetic { ([127, 0, 0, 1], 0).into() } else { ([127, 0, 0, 1], 8080).into() });
-    let request = SessionRequest { protocol, participant, synthetic, db, seed, web, tracker_service, audio, heart_rate_service };
+    let arm_params = arm_params.as_deref().map(fencing_runtime::sysid::ArmParams::load).transpose()?;
+    let request = SessionRequest { protocol, participant, synthetic, db, seed, web, tracker_service, audio, heart_rate_service, arm_params };
     let report = fencing_runtime::session::run(&request)?;
     if json {
         super::print_json(&report)?;

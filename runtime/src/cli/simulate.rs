@@ -54,13 +54,16 @@ pub struct Args {
     /// simulation did before the bats collided.
     #[arg(long)]
     no_bat_contact: bool,
+    /// The arm's identified parameters (`fencing sysid fit`; default: the runtime's).
+    #[arg(long)]
+    arm_params: Option<PathBuf>,
     /// Print JSON instead of text.
     #[arg(long)]
     json: bool,
 }
 
 pub fn run(args: Args) -> Result<(), String> {
-    let Args { defender, attacker, games, seed, arena, rules, library, speed_scale, wav_dir, rrd_dir, plant, person_population, no_bat_contact, json } = args;
+    let Args { defender, attacker, games, seed, arena, rules, library, speed_scale, wav_dir, rrd_dir, plant, person_population, no_bat_contact, arm_params, json } = args;
     for dir in wav_dir.iter().chain(rrd_dir.iter()) {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
     }
@@ -76,6 +79,7 @@ pub fn run(args: Args) -> Result<(), String> {
     let mut settings = SimulationSettings::new(arena, rules);
     settings.speed_scale = speed_scale;
     settings.plant = plant;
+    settings.arm = arm_params.as_deref().map(fencing_runtime::sysid::ArmParams::load).transpose()?;
     if no_bat_contact {
         settings.bat_contact = ContactModel::NONE;
     }

@@ -40,6 +40,10 @@ pub struct Args {
     /// Round length, s.
     #[arg(long)]
     round_s: Option<f64>,
+    /// The arm's identified parameters the games are played with (`fencing sysid fit`;
+    /// default: the runtime's).
+    #[arg(long)]
+    arm_params: Option<PathBuf>,
     /// Game threads (default: the machine's cores).
     #[arg(long)]
     workers: Option<usize>,
@@ -52,7 +56,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<(), String> {
-    let Args { out, preset, seed, games_per_update, phase_one_updates, phase_two_runs, phase_two_iterations, phase_two_updates, tournament_games, evaluation_games, round_s, workers, quiet, json } = args;
+    let Args { out, preset, seed, games_per_update, phase_one_updates, phase_two_runs, phase_two_iterations, phase_two_updates, tournament_games, evaluation_games, round_s, arm_params, workers, quiet, json } = args;
     let mut config = match preset.as_str() {
         "full" => TrainConfig::full(seed),
         "smoke" => TrainConfig::smoke(seed),
@@ -71,6 +75,7 @@ pub fn run(args: Args) -> Result<(), String> {
         }
         config.round_s = r;
     }
+    config.arm_params = arm_params.as_deref().map(fencing_runtime::sysid::ArmParams::load).transpose()?;
     let workers = workers.unwrap_or_else(fencing_runtime::train::rollout::workers).max(1);
     let summary = train(&TrainRequest { config, out: out.clone(), workers, quiet })?;
     if json {

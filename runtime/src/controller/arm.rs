@@ -373,7 +373,37 @@ impl<H: ArmHardware> DefenderArm<H> {
                 Verdict::Follow(a) => self.follow(&a, &mut ev),
             }
         }
+        self.run_substeps(ev, t_tick)
+    }
 
+    /// One 10 ms tick commanded by an absolute desired bat pose instead of an action (absent:
+    /// no command this tick, the last target stands) — how system identification's excitation
+    /// sequences drive the arm, real or simulated. The pose passes the same watchdog (a
+    /// non-finite pose is a non-finite command; missing commands count) and the same pose
+    /// limits as an action's.
+    pub fn tick_to_pose(&mut self, pose: Option<&Isometry3<f64>>, health: LoopHealth) -> TickReport {
+        let t_tick = Instant::now();
+        let mut ev = std::mem::take(&mut self.pending);
+        if self.mode == ArmMode::Active {
+            // The watchdog judges actions; a pose is judged as the action it stands for.
+            let finite = pose.map(|p| p.translation.vector.iter().chain(p.rotation.coords.iter()).all(|x| x.is_finite()));
+            let probe = finite.map(|f| if f { [0.0f32; ACTION_DIM] } else { [f32::NAN; ACTION_DIM] });
+            match self.watchdog.check(probe.as_ref(), &health, &self.limits) {
+                Verdict::Hold(reason) => {
+                    self.mode = ArmMode::Hold(reason);
+                    ev.add(reason.intervention());
+                }
+                Verdict::Follow(_) => {
+                    if let Some(p) = pose {
+                        self.command_pose(p.translation.vector, p.rotation, &mut ev);
+                    }
+                }
+            }
+        }
+        self.run_substeps(ev, t_tick)
+    }
+
+    fn run_substeps(&mut self, mut ev: InterventionCounts, t_tick: Instant) -> TickReport {
         let mut timing = TickTiming::default();
         let mut max_tip = 0.0f64;
         let mut max_tip_near = 0.0f64;
@@ -504,9 +534,14 @@ impl<H: ArmHardware> DefenderArm<H> {
         let kin = self.model.kinematics(&self.hw.read().position_rad);
         let (base_p, base_r) = self.offset_base(&kin);
         let [tx, ty, tz] = offset.translation_m;
-        let mut p = base_p + Vector3::new(tx, ty, tz);
         let turn = UnitQuaternion::from_scaled_axis(Vector3::from(offset.rotation_rad));
-        let mut r = self.trajectory.rotation_vector(&(turn * base_r));
+        self.command_pose(base_p + Vector3::new(tx, ty, tz), turn * base_r, ev);
+    }
+
+    /// Make `(p, rotation)` the desired pose, through the pose limits: the workspace box, the
+    /// largest turn from home and the safety line.
+    fn command_pose(&mut self, mut p: Vector3<f64>, rotation: UnitQuaternion<f64>, ev: &mut InterventionCounts) {
+        let mut r = self.trajectory.rotation_vector(&rotation);
 
         let ws = &self.limits.workspace;
         let (lo, hi) = (ws.min_m, ws.max_m);

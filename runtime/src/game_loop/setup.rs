@@ -14,6 +14,7 @@ use super::game::{Game, PacingPolicy};
 use super::person::{PersonSide, SimulatedPerson};
 use crate::controller::{arm::home_joint_angles, ArmConfig, ArmError, DefenderArm, SafetyLimits};
 use crate::robot::{ArmHardware, ArmModel, ContactModel, PlantKind, SimArm};
+use crate::sysid::ArmParams;
 
 /// Where a simulated game's clock starts, ns: 1 s, so that the tracker's first samples and
 /// their 20 ms latency never reach back before zero.
@@ -39,6 +40,8 @@ pub struct SimulationSettings {
     /// The bats' physical contact in the plant ([`ContactModel::NONE`]: they pass through each
     /// other, as before the plant modelled it; the rules score touches either way).
     pub bat_contact: ContactModel,
+    /// The arm's identified parameters (`fencing sysid fit`); `None`: the runtime's defaults.
+    pub arm: Option<ArmParams>,
 }
 
 impl SimulationSettings {
@@ -47,7 +50,7 @@ impl SimulationSettings {
         let mount = TrackerMount::from_bat_config(&arena.attacker_bat, DPose3::from_parts(DVec3::new(0.04, 0.0, -0.25), glamx::DQuat::IDENTITY));
         let tracker = SimulatedTrackerConfig { mount, ..SimulatedTrackerConfig::default() };
         let filter = BatFilterConfig { mount, ..BatFilterConfig::default() };
-        Self { arena, rules, pacing: PacingPolicy::default(), tracker, filter, speed_scale: 1.0, plant: PlantKind::default(), bat_contact: ContactModel::FOAM_BATS }
+        Self { arena, rules, pacing: PacingPolicy::default(), tracker, filter, speed_scale: 1.0, plant: PlantKind::default(), bat_contact: ContactModel::FOAM_BATS, arm: None }
     }
 }
 
@@ -116,13 +119,32 @@ pub fn simulated_game_on<H: ArmHardware>(
     let tracker = SimulatedTracker::new(tracker_config).map_err(|e| SetupError::Tracker(e.to_string()))?;
     let filter = BatFilter::new(settings.filter);
     let person = SimulatedPerson::new(attacker, &settings.arena, tracker, filter, SIMULATION_START_NS, settings.rules.tick_s);
-    let config = ArmConfig::default();
-    let model = ArmModel::from_arena(&settings.arena).map_err(ArmError::from)?;
-    let q = home_joint_angles(&model, &settings.arena, &config)?;
-    let mut sim = SimArm::new(settings.plant, &settings.arena, &q).map_err(ArmError::from)?;
-    sim.set_contact_model(settings.bat_contact);
-    let limits = SafetyLimits::for_arena(&settings.arena, &model);
+    let (sim, model, limits, config) = simulated_arm_parts(settings)?;
     let mut arm = DefenderArm::new(plant(sim), model, limits, config);
     arm.set_speed_scale(settings.speed_scale);
     Ok(Game::new(settings.arena, settings.rules, settings.pacing, arm, defender, PersonSide::Simulated(Box::new(person)), seed))
+}
+
+/// The simulated arm of `settings` at its home pose: its plant, with the identified
+/// parameters when the settings have them, and the controller's gains from them.
+pub fn simulated_arm(settings: &SimulationSettings) -> Result<DefenderArm, ArmError> {
+    let (sim, model, limits, config) = simulated_arm_parts(settings)?;
+    Ok(DefenderArm::new(sim, model, limits, config))
+}
+
+fn simulated_arm_parts(settings: &SimulationSettings) -> Result<(SimArm, ArmModel, SafetyLimits, ArmConfig), ArmError> {
+    let mut config = ArmConfig::default();
+    if let Some(p) = &settings.arm {
+        config.gains = p.gains();
+    }
+    let model = ArmModel::from_arena(&settings.arena).map_err(ArmError::from)?;
+    let q = home_joint_angles(&model, &settings.arena, &config)?;
+    let mut sim = match &settings.arm {
+        Some(p) => SimArm::with_params(settings.plant, &settings.arena, p.plant_params(), &q),
+        None => SimArm::new(settings.plant, &settings.arena, &q),
+    }
+    .map_err(ArmError::from)?;
+    sim.set_contact_model(settings.bat_contact);
+    let limits = SafetyLimits::for_arena(&settings.arena, &model);
+    Ok((sim, model, limits, config))
 }

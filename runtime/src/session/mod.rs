@@ -48,6 +48,8 @@ pub struct SessionRequest {
     pub audio: String,
     /// The heart-rate sensor bridge's service (a real participant); `None`: no sensor.
     pub heart_rate_service: Option<String>,
+    /// The simulated arm's identified parameters; `None`: the runtime's defaults.
+    pub arm_params: Option<crate::sysid::ArmParams>,
 }
 
 /// How long the synthetic participant waits for a questionnaire before it gives up: longer than
@@ -61,7 +63,8 @@ pub fn run(request: &SessionRequest) -> Result<SessionReport, String> {
     }
     let mut store = Store::open(&request.db).map_err(|e| e.to_string())?;
     let library = Library::shipped();
-    let settings = SimulationSettings::new(fencing_game::Arena::default(), fencing_game::Rules::default());
+    let mut settings = SimulationSettings::new(fencing_game::Arena::default(), fencing_game::Rules::default());
+    settings.arm = request.arm_params;
     let protocol = &request.protocol;
     let participant = &request.participant;
     let opening = |live: &fencing_study::session::SessionLive| {

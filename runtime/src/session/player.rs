@@ -19,7 +19,7 @@ use std::sync::Arc;
 use fencing_policies::{Library, LibraryError, Policy, Role};
 use fencing_study::session::{GameError, GamePlayer, GameRequest, Lateness, PlayedGame, SessionLive, PARTICIPANT};
 
-use crate::controller::{ArmConfig, ArmMode, DefenderArm};
+use crate::controller::ArmMode;
 use crate::game_loop::setup::{simulated_game, SimulationSettings, SIMULATION_START_NS};
 use crate::game_loop::{play, BufferSink, Game, GameSummary, RealClock, SimulatedClock, TickRecord, TickSink};
 
@@ -182,7 +182,7 @@ impl GamePlayer for TrackedGamePlayer {
             .map_err(|e| library_error(e, &request.policy, Role::Defender))?;
         defender.reset(request.seed);
         let person = crate::play::tracked_person(&settings.arena, &self.service, settings.filter, self.wait_for_tracker_s).map_err(GameError::Failed)?;
-        let mut arm = DefenderArm::simulated_with(&settings.arena, ArmConfig::default()).map_err(|e| GameError::Failed(e.to_string()))?;
+        let mut arm = crate::game_loop::setup::simulated_arm(&settings).map_err(|e| GameError::Failed(e.to_string()))?;
         arm.set_speed_scale(request.speed_scale);
         let (cues, cue_output) = fencing_audio::open(&fencing_audio::CueConfig::default(), &self.audio).map_err(|e| GameError::Failed(e.to_string()))?;
         let mut game = Game::new(settings.arena, settings.rules, settings.pacing, arm, defender, person, request.seed).with_cues(cues);

@@ -89,6 +89,10 @@ pub struct TrainConfig {
     pub evaluation_games: u32,
     /// PPO's settings.
     pub ppo: PpoConfig,
+    /// The arm's identified parameters the games are played with (`fencing sysid fit`);
+    /// absent: the runtime's defaults. Part of the run's identity.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub arm_params: Option<crate::sysid::ArmParams>,
 }
 
 impl TrainConfig {
@@ -113,6 +117,7 @@ impl TrainConfig {
             tournament_games: 100,
             evaluation_games: 50,
             ppo: PpoConfig { epochs: 5, ..PpoConfig::default() },
+            arm_params: None,
         }
     }
 
@@ -136,7 +141,9 @@ impl TrainConfig {
     /// The simulation the games run in.
     pub fn settings(&self) -> SimulationSettings {
         let rules = Rules { round_ticks: (self.round_s / Rules::default().tick_s).round().max(1.0) as u32, ..Rules::default() };
-        SimulationSettings::new(Arena::default(), rules)
+        let mut settings = SimulationSettings::new(Arena::default(), rules);
+        settings.arm = self.arm_params;
+        settings
     }
 }
 
