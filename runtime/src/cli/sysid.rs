@@ -4,9 +4,9 @@ use std::path::{Path, PathBuf};
 
 use fencing_runtime::config;
 use fencing_runtime::controller::{ArmConfig, DefenderArm, SafetyLimits};
-use fencing_runtime::robot::{ArmModel, PlantKind, SimArm};
+use fencing_runtime::robot::{MujocoArm, PlantKind, SimArm};
 use fencing_runtime::sysid::excitation::home_pose;
-use fencing_runtime::sysid::fit::{replay, FitProgress};
+use fencing_runtime::sysid::fit::{replay, FitProgress, ParameterGroup};
 use fencing_runtime::sysid::{self, plot, ArmParams, ExcitationConfig, FitConfig, MeasurementNoise, RecordingWriter};
 
 // The arguments of `fencing sysid`.
@@ -58,10 +58,18 @@ struct RecordArgs {
     /// The recording to write (refused if it exists).
     #[arg(long)]
     out: PathBuf,
-    /// The simulated arm's parameters (default: the runtime's defaults).
+    /// The arm's parameters: the plant's (or MuJoCo's) and the controller's gains (default: the
+    /// runtime's defaults).
     #[arg(long)]
     arm_params: Option<PathBuf>,
-    /// The plant that simulates the arm.
+    /// Which arm: `sim` (the runtime's plant, --plant) or `mujoco` (the same URDF in MuJoCo, in
+    /// a Python process: runtime/scripts/mujoco_arm_server.py).
+    #[arg(long, default_value = "sim")]
+    hardware: String,
+    /// The Python with the `mujoco` package, for --hardware mujoco.
+    #[arg(long, default_value = ".venv/bin/python")]
+    python: PathBuf,
+    /// The plant that simulates the arm (--hardware sim).
     #[arg(long, value_enum, default_value_t = PlantKind::Chain)]
     plant: PlantKind,
     /// Measurement noise on each joint angle, rad (standard deviation).
@@ -123,6 +131,10 @@ struct FitArgs {
     /// The plant the fit simulates.
     #[arg(long, value_enum, default_value_t = PlantKind::Chain)]
     plant: PlantKind,
+    /// The groups of parameters to fit, comma-separated (damping, armature, friction,
+    /// counterbalance, gains); the others stay at --start's. Default: all.
+    #[arg(long = "fit", value_enum, value_delimiter = ',')]
+    free: Vec<ParameterGroup>,
     /// Arena TOML (default: the built-in arena).
     #[arg(long)]
     arena: Option<PathBuf>,
@@ -186,18 +198,29 @@ fn record(a: RecordArgs) -> Result<(), String> {
     }
     // The arm starts at home, at rest, as the runtime starts it.
     let (model, q, _) = home_pose(&arena)?;
-    let sim = SimArm::with_params(a.plant, &arena, params.plant_params(), &q).map_err(|e| e.to_string())?;
     let limits = SafetyLimits::for_arena(&arena, &model);
-    let mut arm = DefenderArm::new(sim, ArmModel::from_arena(&arena).map_err(|e| e.to_string())?, limits, ArmConfig { gains: params.gains(), ..ArmConfig::default() });
+    let config = ArmConfig { gains: params.gains(), ..ArmConfig::default() };
     let mut writer = RecordingWriter::create(&a.out)?;
-    let played = sysid::play(&mut arm, &commands, &noise, a.noise_seed, &mut writer);
+    let (played, on) = match a.hardware.as_str() {
+        "sim" => {
+            let sim = SimArm::with_params(a.plant, &arena, params.plant_params(), &q).map_err(|e| e.to_string())?;
+            let mut arm = DefenderArm::new(sim, model, limits, config);
+            (sysid::play(&mut arm, &commands, &noise, a.noise_seed, &mut writer), format!("the {} plant", a.plant.name()))
+        }
+        "mujoco" => {
+            let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/mujoco_arm_server.py");
+            let hw = MujocoArm::spawn(&a.python, &script, &params.plant_params(), &q)?;
+            let mut arm = DefenderArm::new(hw, model, limits, config);
+            (sysid::play(&mut arm, &commands, &noise, a.noise_seed, &mut writer), "MuJoCo".to_owned())
+        }
+        other => return Err(format!("--hardware {other}: must be sim or mujoco")),
+    };
     writer.finish()?;
     let report = played?;
     println!(
-        "wrote {} ({} steps on the {} plant; {} ticks with a safety layer acting; tip speed at most {:.2} m/s)",
+        "wrote {} ({} steps on {on}; {} ticks with a safety layer acting; tip speed at most {:.2} m/s)",
         a.out.display(),
         report.steps,
-        a.plant.name(),
         report.intervened_ticks,
         report.max_tip_speed_mps
     );
@@ -227,6 +250,9 @@ fn fit(a: FitArgs) -> Result<(), String> {
         other => return Err(format!("--preset {other}: must be full or smoke")),
     };
     config.plant = a.plant;
+    if !a.free.is_empty() {
+        config.free = a.free.clone();
+    }
     if let Some(g) = a.generations {
         config.generations = g;
     }

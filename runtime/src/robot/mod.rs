@@ -20,6 +20,7 @@ pub mod chain;
 pub mod contact;
 pub mod kinematics;
 pub mod model;
+pub mod mujoco_bridge;
 pub mod plant;
 pub mod rapier_arm;
 pub mod state;
@@ -29,5 +30,6 @@ pub use model::{ArmModel, JointSpec, RobotError, ARM_DOF, ARM_JOINT_NAMES, PR2_R
 pub use chain::{ChainArm, ChainModel};
 pub use contact::{BatContact, ContactModel};
 pub use plant::{PlantKind, PlantParams, SimArm, SUBSTEP_S};
+pub use mujoco_bridge::MujocoArm;
 pub use rapier_arm::RapierArm;
 pub use state::{ArmHardware, JointState};

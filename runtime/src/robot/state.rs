@@ -40,4 +40,10 @@ pub trait ArmHardware {
     /// its velocities); real hardware ignores it, since the real bat pushes by itself. `None`:
     /// no bat to touch.
     fn set_person_bat(&mut self, _bat: Option<&BatState>, _radius_m: f64) {}
+    /// A fault the hardware has (a lost connection, a reading that is not a number), if any:
+    /// its readings are no longer to be trusted, and whoever drives it stops. The simulated
+    /// plants have none.
+    fn fault(&self) -> Option<&str> {
+        None
+    }
 }

@@ -185,8 +185,8 @@ pub struct PlayReport {
 
 /// Play `commands` through `arm` (real or simulated), writing a row per step: the command and
 /// the measurements at the step's start, with `noise` added (seeded by `seed`). A hold (the
-/// watchdog or a layer stopped the arm) ends the play with an error: the recording up to it is
-/// kept, and says where it stopped.
+/// watchdog or a layer stopped the arm) or a hardware fault ends the play with an error: the
+/// recording up to it is kept, and the error says where it stopped.
 pub fn play<H: ArmHardware>(
     arm: &mut DefenderArm<H>,
     commands: &[Command],
@@ -210,6 +210,9 @@ pub fn play<H: ArmHardware>(
         report.steps += 1;
         arm.set_speed_scale(c.speed_scale);
         let tick = arm.tick_to_pose(Some(&c.pose), LoopHealth::default());
+        if let Some(fault) = arm.hardware().fault() {
+            return Err(format!("the arm's hardware failed at t = {:.2} s ({fault}); the recording ends before it", c.time_s));
+        }
         report.intervened_ticks += usize::from(tick.interventions.nonzero().next().is_some());
         report.max_tip_speed_mps = report.max_tip_speed_mps.max(tick.max_tip_speed_mps);
         if let ArmMode::Hold(reason) = tick.mode {

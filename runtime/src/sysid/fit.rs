@@ -229,6 +229,46 @@ pub fn values_of(nominal: &ArmParams, params: &ArmParams) -> Vec<f64> {
     ps.iter().zip(point_of(nominal, params)).map(|(p, u)| p.value(u)).collect()
 }
 
+/// A group of fitted parameters: a fit frees some groups and holds the others at the start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum ParameterGroup {
+    /// The seven joint dampings.
+    Damping,
+    /// The seven armatures.
+    Armature,
+    /// The seven dry frictions.
+    Friction,
+    /// The counterbalance fraction.
+    Counterbalance,
+    /// The four task-space gains of the controller (θ_c).
+    Gains,
+}
+
+impl ParameterGroup {
+    /// Every group: θ_m and θ_c.
+    pub const ALL: [ParameterGroup; 5] = [Self::Damping, Self::Armature, Self::Friction, Self::Counterbalance, Self::Gains];
+
+    /// The indices of its parameters in [`parameters`].
+    fn indices(self) -> std::ops::Range<usize> {
+        match self {
+            Self::Damping => 0..ARM_DOF,
+            Self::Armature => ARM_DOF..2 * ARM_DOF,
+            Self::Friction => 2 * ARM_DOF..3 * ARM_DOF,
+            Self::Counterbalance => 21..22,
+            Self::Gains => 22..26,
+        }
+    }
+}
+
+/// The indices of `groups`' parameters, in order.
+pub fn free_indices(groups: &[ParameterGroup]) -> Vec<usize> {
+    let mut out: Vec<usize> = groups.iter().flat_map(|g| g.indices()).collect();
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
 /// A fit's configuration (its folder refuses another).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FitConfig {
@@ -248,6 +288,8 @@ pub struct FitConfig {
     pub plant: PlantKind,
     /// Where the search starts and what its bounds are centred on.
     pub start: ArmParams,
+    /// The groups of parameters fitted; the others stay at the start's values.
+    pub free: Vec<ParameterGroup>,
     /// The fitted recordings: file names and a fingerprint of their numbers.
     pub recordings: Vec<(String, String)>,
 }
@@ -255,7 +297,7 @@ pub struct FitConfig {
 impl FitConfig {
     /// The full fit: 150 generations of 16, two restarts.
     pub fn full(seed: u64, start: ArmParams, recordings: &[Recording]) -> Self {
-        Self { seed, generations: 150, restarts: 2, candidates: 16, sigma0: 0.2, min_sigma: 1e-3, plant: PlantKind::Chain, start, recordings: fingerprints(recordings) }
+        Self { seed, generations: 150, restarts: 2, candidates: 16, sigma0: 0.2, min_sigma: 1e-3, plant: PlantKind::Chain, start, free: ParameterGroup::ALL.to_vec(), recordings: fingerprints(recordings) }
     }
 
     /// The smoke preset CI runs: three generations of 6, no restart.
@@ -299,7 +341,7 @@ pub struct FitEvaluation {
     pub restart: u32,
     /// The generation within it.
     pub generation: u32,
-    /// The unit-cube point as CMA-ES proposed it.
+    /// The point as CMA-ES proposed it: the free parameters' unit-cube coordinates.
     pub x: Vec<f64>,
     /// The objective (with the out-of-cube charge), mm².
     pub cost_mm2: f64,
@@ -375,6 +417,7 @@ pub struct FitProgress {
 
 /// Evaluate `points` on all cores (results in the order given).
 fn evaluate_all(arena: &Arena, config: &FitConfig, recordings: &[Recording], points: &[Vec<f64>]) -> Vec<f64> {
+    let full = |x: &[f64]| full_point(config, x);
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(points.len()).max(1);
     let next = AtomicUsize::new(0);
     let mut out = vec![0.0; points.len()];
@@ -387,7 +430,7 @@ fn evaluate_all(arena: &Arena, config: &FitConfig, recordings: &[Recording], poi
                         let i = next.fetch_add(1, Ordering::Relaxed);
                         let Some(x) = points.get(i) else { break };
                         let outside: f64 = x.iter().map(|u| (u - u.clamp(0.0, 1.0)).powi(2)).sum();
-                        let cost = objective(arena, config.plant, &params_at(&config.start, x), recordings) + OUTSIDE_PENALTY_MM2 * outside;
+                        let cost = objective(arena, config.plant, &params_at(&config.start, &full(x)), recordings) + OUTSIDE_PENALTY_MM2 * outside;
                         mine.push((i, cost));
                     }
                     mine
@@ -400,6 +443,15 @@ fn evaluate_all(arena: &Arena, config: &FitConfig, recordings: &[Recording], poi
         out[i] = c;
     }
     out
+}
+
+/// The whole unit-cube point of the free coordinates `x`: the held parameters at the start's.
+pub fn full_point(config: &FitConfig, x: &[f64]) -> Vec<f64> {
+    let mut point = point_of(&config.start, &config.start);
+    for (i, u) in free_indices(&config.free).into_iter().zip(x) {
+        point[i] = *u;
+    }
+    point
 }
 
 fn recording_fits(arena: &Arena, kind: PlantKind, before: &ArmParams, after: &ArmParams, recordings: &[Recording]) -> Vec<RecordingFit> {
@@ -435,7 +487,12 @@ pub fn fit(
     // The generation budget is not part of a run's identity: the same candidates come in the
     // same order however long it runs, so a fit can be stopped early or extended in its folder.
     let mut record: SearchRecord<FitEvaluation> = SearchRecord::open(dir, config, |c| FitConfig { generations: 0, restarts: 0, ..c.clone() })?;
-    let start_point = point_of(&config.start, &config.start);
+    let free = free_indices(&config.free);
+    if free.is_empty() {
+        return Err("a fit needs at least one group of parameters to fit".into());
+    }
+    let start_full = point_of(&config.start, &config.start);
+    let start_point: Vec<f64> = free.iter().map(|&i| start_full[i]).collect();
     let start_cost = objective(arena, config.plant, &config.start, recordings);
     let mut best = FitEvaluation { index: 0, restart: 0, generation: 0, x: start_point.clone(), cost_mm2: start_cost };
     let (mut index, mut resumed) = (0usize, 0usize);
@@ -474,7 +531,7 @@ pub fn fit(
             }
         }
     }
-    let fitted = params_at(&config.start, &best.x);
+    let fitted = params_at(&config.start, &full_point(config, &best.x));
     let start_values = values_of(&config.start, &config.start);
     let fitted_values = values_of(&config.start, &fitted);
     let values = parameters(&config.start)

@@ -167,7 +167,11 @@ fn read_pose(row: &Row<'_>, idx: &[usize], names: &[&str]) -> Result<Isometry3<f
     if (norm - 1.0).abs() > QUATERNION_TOLERANCE {
         return Err(row.bad(names[3], format!("the quaternion ({}, {}, {}, {}) has norm {norm}, not 1", v[3], v[4], v[5], v[6])).to_string());
     }
-    Ok(Isometry3::from_parts(Translation3::from(Vector3::new(v[0], v[1], v[2])), UnitQuaternion::from_quaternion(q)))
+    // A quaternion that is unit to rounding is taken as written, not normalised again: the
+    // controller's reference (ruckig's profile choice) can amplify a last-bit change of a
+    // command into a different trajectory, and a recording's commands must replay as sent.
+    let rotation = if (norm - 1.0).abs() <= 4.0 * f64::EPSILON { UnitQuaternion::new_unchecked(q) } else { UnitQuaternion::from_quaternion(q) };
+    Ok(Isometry3::from_parts(Translation3::from(Vector3::new(v[0], v[1], v[2])), rotation))
 }
 
 /// Checks the time and speed-scale cells of consecutive rows.
