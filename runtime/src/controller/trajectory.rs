@@ -14,7 +14,7 @@
 //! refused input allocates nothing either.
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
-use rsruckig::prelude::{DataArrayOrVec, IgnoreErrorHandler, InputParameter, OutputParameter, Ruckig, RuckigResult};
+use rsruckig::prelude::{DataArrayOrVec, IgnoreErrorHandler, InputParameter, OutputParameter, Ruckig, RuckigResult, Synchronization};
 
 use super::limits::TrajectoryLimits;
 use crate::robot::SUBSTEP_S;
@@ -60,6 +60,13 @@ impl CartesianTrajectory {
             output: OutputParameter::new(None),
             home_rotation,
         };
+        // Each DoF on its own time-optimal profile, not ruckig's default time synchronisation:
+        // synchronising picks the common duration around each DoF's blocked intervals, which
+        // makes the reference jump between profiles on a last-bit change of its inputs (seen
+        // in system identification: a 1e-12 rad change of the start gave a 1.4 mm RMS
+        // different trajectory over 10 s). Unsynchronised, the motion is a continuous
+        // function of the commands; every per-axis limit holds either way.
+        t.input.synchronization = Synchronization::None;
         t.set_limits(&TrajectoryLimits::default(), 1.0);
         t.reset(position_m, rotation);
         t
