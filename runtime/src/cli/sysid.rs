@@ -200,18 +200,20 @@ fn record(a: RecordArgs) -> Result<(), String> {
     let (model, q, _) = home_pose(&arena)?;
     let limits = SafetyLimits::for_arena(&arena, &model);
     let config = ArmConfig { gains: params.gains(), ..ArmConfig::default() };
-    let mut writer = RecordingWriter::create(&a.out)?;
-    let (played, on) = match a.hardware.as_str() {
+    // The arm first, the file after: an arm that cannot start leaves no empty recording behind.
+    let (played, on, writer) = match a.hardware.as_str() {
         "sim" => {
             let sim = SimArm::with_params(a.plant, &arena, params.plant_params(), &q).map_err(|e| e.to_string())?;
             let mut arm = DefenderArm::new(sim, model, limits, config);
-            (sysid::play(&mut arm, &commands, &noise, a.noise_seed, &mut writer), format!("the {} plant", a.plant.name()))
+            let mut writer = RecordingWriter::create(&a.out)?;
+            (sysid::play(&mut arm, &commands, &noise, a.noise_seed, &mut writer), format!("the {} plant", a.plant.name()), writer)
         }
         "mujoco" => {
             let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/mujoco_arm_server.py");
             let hw = MujocoArm::spawn(&a.python, &script, &params.plant_params(), &q)?;
             let mut arm = DefenderArm::new(hw, model, limits, config);
-            (sysid::play(&mut arm, &commands, &noise, a.noise_seed, &mut writer), "MuJoCo".to_owned())
+            let mut writer = RecordingWriter::create(&a.out)?;
+            (sysid::play(&mut arm, &commands, &noise, a.noise_seed, &mut writer), "MuJoCo".to_owned(), writer)
         }
         other => return Err(format!("--hardware {other}: must be sim or mujoco")),
     };
@@ -276,6 +278,18 @@ fn fit(a: FitArgs) -> Result<(), String> {
             .map(|(v, t)| serde_json::json!({"parameter": v.parameter.name, "truth": t, "start": v.start, "fitted": v.fitted, "relative_error": (v.fitted - t) / t.abs().max(1e-9)}))
             .collect();
         json["truth"] = serde_json::Value::Array(rows);
+        // The noise floor: what the true parameters themselves score on the same recordings.
+        let floor = |set: &[sysid::Recording]| -> Vec<serde_json::Value> {
+            set.iter()
+                .map(|r| {
+                    let e = sysid::fit::recording_error(&arena, config.plant, truth, r);
+                    serde_json::json!({"recording": r.path.file_name().map(|n| n.to_string_lossy().into_owned()), "error": e})
+                })
+                .collect()
+        };
+        json["truth_fitted_recordings"] = serde_json::Value::Array(floor(&recordings));
+        json["truth_held_out_recordings"] = serde_json::Value::Array(floor(&held_out));
+        json["truth_cost_mm2"] = serde_json::json!(sysid::fit::objective(&arena, config.plant, truth, &recordings));
     }
     let text = serde_json::to_string_pretty(&json).map_err(|e| e.to_string())?;
     let report_path = work.join("fit.json");
@@ -321,6 +335,16 @@ fn fit(a: FitArgs) -> Result<(), String> {
     }
     for f in &report.held_out_recordings {
         println!("{}", line("held out", f));
+    }
+    for (what, key) in [("fitted", "truth_fitted_recordings"), ("held out", "truth_held_out_recordings")] {
+        for r in json.get(key).and_then(|t| t.as_array()).into_iter().flatten() {
+            println!(
+                "{what} {}: with the true parameters (the noise floor) RMS position {:.2} mm, orientation {:.4} rad",
+                r["recording"].as_str().unwrap_or(""),
+                r["error"]["rms_position_m"].as_f64().unwrap_or(f64::NAN) * 1e3,
+                r["error"]["rms_orientation_rad"].as_f64().unwrap_or(f64::NAN)
+            );
+        }
     }
     if let Some(rows) = json.get("truth").and_then(|t| t.as_array()) {
         for r in rows {
