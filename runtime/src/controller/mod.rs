@@ -12,9 +12,11 @@
 //!   term, and the torque-level guards.
 //! - [`events`]: every intervention of every layer, counted with its tick.
 //! - [`arm`]: [`DefenderArm`], one 10 ms tick of all the above over ten 1 ms substeps.
+//! - [`arm_params`]: the plant's and the law's identified parameters as a file.
 
 pub mod action;
 pub mod arm;
+pub mod arm_params;
 pub mod events;
 pub mod law;
 pub mod limits;
@@ -22,6 +24,7 @@ pub mod trajectory;
 pub mod watchdog;
 
 pub use action::{action_towards, scale_action, ACTION_DIM, MAX_ROTATION_PER_TICK_RAD, MAX_TRANSLATION_PER_TICK_M};
+pub use arm_params::ArmParams;
 pub use arm::{ArmConfig, ArmError, ArmMode, BatVelocity, DefenderArm, TickReport, TickTiming, SUBSTEPS_PER_TICK};
 pub use events::{Intervention, InterventionCounts, InterventionEvent, InterventionLog};
 pub use law::Gains;

@@ -12,9 +12,8 @@ use glamx::{DPose3, DVec3};
 
 use super::game::{Game, PacingPolicy};
 use super::person::{PersonSide, SimulatedPerson};
-use crate::controller::{arm::home_joint_angles, ArmConfig, ArmError, DefenderArm, SafetyLimits};
+use crate::controller::{arm::home_joint_angles, ArmConfig, ArmError, ArmParams, DefenderArm, SafetyLimits};
 use crate::robot::{ArmHardware, ArmModel, ContactModel, PlantKind, SimArm};
-use crate::sysid::ArmParams;
 
 /// Where a simulated game's clock starts, ns: 1 s, so that the tracker's first samples and
 /// their 20 ms latency never reach back before zero.

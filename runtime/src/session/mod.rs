@@ -49,7 +49,7 @@ pub struct SessionRequest {
     /// The heart-rate sensor bridge's service (a real participant); `None`: no sensor.
     pub heart_rate_service: Option<String>,
     /// The simulated arm's identified parameters; `None`: the runtime's defaults.
-    pub arm_params: Option<crate::sysid::ArmParams>,
+    pub arm_params: Option<crate::controller::ArmParams>,
 }
 
 /// How long the synthetic participant waits for a questionnaire before it gives up: longer than

@@ -23,7 +23,7 @@ use fencing_game::Arena;
 use nalgebra::Isometry3;
 use serde::{Deserialize, Serialize};
 
-use super::params::ArmParams;
+use crate::controller::ArmParams;
 use super::recording::Recording;
 use crate::cma_es::CmaEs;
 use crate::controller::{ArmConfig, DefenderArm, LoopHealth, SafetyLimits};

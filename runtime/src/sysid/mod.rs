@@ -7,16 +7,16 @@
 //! - [`excitation`]: sums of sines and steps in bat-pose space, inside every bound, slowed;
 //!   playing a sequence through the controller.
 //! - [`fit`]: the replay, the error, the search and its resumable record.
-//! - [`params`]: the fitted parameters as a TOML file the other commands load.
+//! - the fitted parameters are a [`ArmParams`] file (`controller::arm_params`), which the
+//!   engine's setup applies.
 //! - [`plot`]: recorded vs simulated trajectories as SVG.
 
 pub mod excitation;
 pub mod fit;
-pub mod params;
 pub mod plot;
 pub mod recording;
 
 pub use excitation::{excitation, play, ExcitationConfig, MeasurementNoise};
 pub use fit::{fit, FitConfig, FitReport};
-pub use params::ArmParams;
+pub use crate::controller::ArmParams;
 pub use recording::{read_commands, read_folder, read_recording, Recording, RecordingWriter};

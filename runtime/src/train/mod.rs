@@ -92,7 +92,7 @@ pub struct TrainConfig {
     /// The arm's identified parameters the games are played with (`fencing sysid fit`);
     /// absent: the runtime's defaults. Part of the run's identity.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub arm_params: Option<crate::sysid::ArmParams>,
+    pub arm_params: Option<crate::controller::ArmParams>,
 }
 
 impl TrainConfig {

@@ -1,6 +1,7 @@
 //! The arm's identified parameters as a file: the plant's θ_m and the controller's θ_c (seed
 //! 4.3.4), written by `fencing sysid fit` and read by `simulate`, `session` and `train`
-//! (`--arm-params FILE`).
+//! (`--arm-params FILE`). Here, beside the controller that puts the law around the plant,
+//! because the engine's setup applies them (and the engine imports no verb's module).
 //!
 //! Every field is required: a file that leaves one out is refused by name, because a silent
 //! default would make a run look identified when part of it is a guess.
@@ -10,7 +11,7 @@ use std::path::Path;
 use fencing_game::Arena;
 use serde::{Deserialize, Serialize};
 
-use crate::controller::Gains;
+use super::law::Gains;
 use crate::robot::{ArmModel, PlantParams, RobotError, ARM_DOF};
 
 /// The plant's parameters as the file has them (`[plant]`).
