@@ -118,7 +118,7 @@ struct FitArgs {
     /// CMA-ES's seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// `full` (150 generations of 16, two IPOP restarts) or `smoke` (3 generations of 6: what
+    /// `full` (150 generations of 16, one IPOP restart of 32) or `smoke` (3 generations of 6: what
     /// CI runs).
     #[arg(long, default_value = "full")]
     preset: String,

@@ -295,9 +295,9 @@ pub struct FitConfig {
 }
 
 impl FitConfig {
-    /// The full fit: 150 generations of 16, two restarts.
+    /// The full fit: 150 generations of 16, then one restart of 150 generations of 32.
     pub fn full(seed: u64, start: ArmParams, recordings: &[Recording]) -> Self {
-        Self { seed, generations: 150, restarts: 2, candidates: 16, sigma0: 0.2, min_sigma: 1e-3, plant: PlantKind::Chain, start, free: ParameterGroup::ALL.to_vec(), recordings: fingerprints(recordings) }
+        Self { seed, generations: 150, restarts: 1, candidates: 16, sigma0: 0.2, min_sigma: 1e-3, plant: PlantKind::Chain, start, free: ParameterGroup::ALL.to_vec(), recordings: fingerprints(recordings) }
     }
 
     /// The smoke preset CI runs: three generations of 6, no restart.

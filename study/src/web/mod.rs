@@ -51,6 +51,40 @@ const QUESTIONNAIRE_FIELD: &str = "_questionnaire";
 const EVENT_PERIOD: Duration = Duration::from_millis(200);
 /// How long a paused or not-yet-started session waits for a command before looking again.
 const COMMAND_WAIT: Duration = Duration::from_millis(100);
+/// The largest request body the server reads, bytes: a questionnaire's answers, open answers
+/// included, are a few kilobytes.
+const BODY_LIMIT: usize = 256 * 1024;
+/// How long a client may take to send a request's body.
+const BODY_DEADLINE: Duration = Duration::from_secs(10);
+
+/// A request body read under [`BODY_LIMIT`] and [`BODY_DEADLINE`]: a client that declares a
+/// longer body is refused before any of it is read (413), one that sends more than it declared
+/// or goes over the limit is refused as it crosses it (413), one that trickles its body is cut
+/// off at the deadline (408). Found by the hostile-client test: with axum's `Bytes` a declared
+/// 8 MB body held its handler waiting for the bytes, without an answer, as long as the client
+/// liked.
+struct LimitedBody(Bytes);
+
+impl<S: Send + Sync> axum::extract::FromRequest<S> for LimitedBody {
+    type Rejection = Response;
+
+    async fn from_request(req: axum::extract::Request, _: &S) -> Result<Self, Response> {
+        let too_large = || (StatusCode::PAYLOAD_TOO_LARGE, format!("a request body is at most {BODY_LIMIT} bytes")).into_response();
+        let declared = req
+            .headers()
+            .get(header::CONTENT_LENGTH)
+            .and_then(|v| v.to_str().ok())
+            .and_then(|v| v.parse::<u64>().ok());
+        if declared.is_some_and(|n| n > BODY_LIMIT as u64) {
+            return Err(too_large());
+        }
+        match tokio::time::timeout(BODY_DEADLINE, axum::body::to_bytes(req.into_body(), BODY_LIMIT)).await {
+            Ok(Ok(bytes)) => Ok(LimitedBody(bytes)),
+            Ok(Err(_)) => Err(too_large()),
+            Err(_) => Err((StatusCode::REQUEST_TIMEOUT, "the request body came too slowly").into_response()),
+        }
+    }
+}
 
 /// The server could not start or stop.
 #[derive(Debug, thiserror::Error)]
@@ -542,7 +576,7 @@ fn parse_form(body: &[u8]) -> (Option<String>, FormAnswers) {
 async fn participant_post(
     State(s): State<AppState>,
     Path(key): Path<String>,
-    body: Bytes,
+    LimitedBody(body): LimitedBody,
 ) -> Response {
     if !participant_key_ok(&s, &key) {
         return not_found();
@@ -608,7 +642,7 @@ struct ApiOutcome {
 async fn participant_api_answers(
     State(s): State<AppState>,
     Path(key): Path<String>,
-    body: Bytes,
+    LimitedBody(body): LimitedBody,
 ) -> Response {
     if !participant_key_ok(&s, &key) {
         return StatusCode::NOT_FOUND.into_response();
@@ -715,7 +749,7 @@ async fn console_events(State(s): State<AppState>, _: Experimenter) -> Response 
 async fn console_api_command(
     State(s): State<AppState>,
     _: Experimenter,
-    body: Bytes,
+    LimitedBody(body): LimitedBody,
 ) -> Response {
     let command: Command = match serde_json::from_slice(&body) {
         Ok(c) => c,
