@@ -415,12 +415,13 @@ pub struct FitProgress {
     pub sigma: f64,
 }
 
-/// Evaluate `points` on all cores (results in the order given).
-fn evaluate_all(arena: &Arena, config: &FitConfig, recordings: &[Recording], points: &[Vec<f64>]) -> Vec<f64> {
+/// Evaluate `points` on all cores (results in the order given). A worker that panicked is an
+/// error, never a candidate without a value.
+fn evaluate_all(arena: &Arena, config: &FitConfig, recordings: &[Recording], points: &[Vec<f64>]) -> Result<Vec<f64>, String> {
     let full = |x: &[f64]| full_point(config, x);
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(points.len()).max(1);
     let next = AtomicUsize::new(0);
-    let mut out = vec![0.0; points.len()];
+    let mut out = vec![f64::NAN; points.len()];
     let results: Vec<Vec<(usize, f64)>> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..threads)
             .map(|_| {
@@ -442,7 +443,10 @@ fn evaluate_all(arena: &Arena, config: &FitConfig, recordings: &[Recording], poi
     for (i, c) in results.into_iter().flatten() {
         out[i] = c;
     }
-    out
+    if out.iter().any(|c| c.is_nan()) {
+        return Err("a replay worker failed; no candidate of this generation was recorded".into());
+    }
+    Ok(out)
 }
 
 /// The whole unit-cube point of the free coordinates `x`: the held parameters at the start's.
@@ -502,7 +506,7 @@ pub fn fit(
         for generation in 0..config.generations {
             let candidates = es.ask();
             let missing: Vec<Vec<f64>> = candidates.iter().filter(|x| record.get(x).is_none()).cloned().collect();
-            let played = evaluate_all(arena, config, recordings, &missing);
+            let played = evaluate_all(arena, config, recordings, &missing)?;
             let mut fresh = missing.iter().zip(played);
             let mut values = Vec::with_capacity(candidates.len());
             for x in candidates {
