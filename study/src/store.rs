@@ -544,8 +544,14 @@ impl Store {
         at: &str,
     ) -> Result<u64, StoreError> {
         let participant_id = participant.as_str();
-        let existing: Option<(i64, i64)> = self
-            .conn
+        // The existing row, or the next number and its insert, in one write transaction taken
+        // up front (IMMEDIATE): two sessions enrolling into one store at once (two stations on
+        // one file, the participant calibration's parallel recordings) otherwise both read the
+        // same MAX and the second insert failed on UNIQUE (study_id, enrolment_number) — seen in
+        // `fencing calibrate-participant`, whose held-out participant then never ran.
+        let tx = rusqlite::Transaction::new_unchecked(&self.conn, rusqlite::TransactionBehavior::Immediate)
+            .map_err(self.err("begin enrolment"))?;
+        let existing: Option<(i64, i64)> = tx
             .query_row(
                 "SELECT study_id, enrolment_number FROM participants WHERE id = ?1",
                 [participant_id],
@@ -564,10 +570,10 @@ impl Store {
             }
             return Ok(number as u64);
         }
-        let next: i64 = self.conn.query_row("SELECT COALESCE(MAX(enrolment_number) + 1, 0) FROM participants WHERE study_id = ?1", [study_id], |r| r.get(0)).map_err(self.err("next enrolment"))?;
-        self.conn
-            .execute("INSERT INTO participants (id, study_id, enrolment_number, enrolled_at) VALUES (?1, ?2, ?3, ?4)", params![participant_id, study_id, next, at])
+        let next: i64 = tx.query_row("SELECT COALESCE(MAX(enrolment_number) + 1, 0) FROM participants WHERE study_id = ?1", [study_id], |r| r.get(0)).map_err(self.err("next enrolment"))?;
+        tx.execute("INSERT INTO participants (id, study_id, enrolment_number, enrolled_at) VALUES (?1, ?2, ?3, ?4)", params![participant_id, study_id, next, at])
             .map_err(self.err("insert participant"))?;
+        tx.commit().map_err(self.err("commit enrolment"))?;
         Ok(next as u64)
     }
 
