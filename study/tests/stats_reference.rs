@@ -284,6 +284,24 @@ fn pearsonr_matches_scipy() {
 }
 
 #[test]
+fn friedman_matches_scipy() {
+    let reference = reference();
+    let mut mismatches = Mismatches::default();
+    for case in cases(&reference, "friedman") {
+        let n = name(case);
+        match stats::friedman(&matrix(&case["by_subject"])) {
+            Ok(ours) => {
+                mismatches.check(format!("{n} statistic"), ours.statistic, num(&case["statistic"]));
+                mismatches.check(format!("{n} p"), ours.p, num(&case["p"]));
+                mismatches.check(format!("{n} df"), ours.df as f64, num(&case["df"]));
+            }
+            Err(e) => mismatches.fail(format!("{n}: {e}")),
+        }
+    }
+    mismatches.assert_none("friedman");
+}
+
+#[test]
 fn descriptive_matches_numpy() {
     let reference = reference();
     let mut mismatches = Mismatches::default();

@@ -12,6 +12,7 @@
 //! | [`pearson`]                     | `scipy.stats.pearsonr`, two-sided           |
 //! | [`mean`], [`sample_sd`], [`standard_error`], [`median`], [`describe`] | numpy / `scipy.stats.sem` |
 //! | [`pca()`]                       | numpy: centred columns, `numpy.linalg.svd`  |
+//! | [`friedman`], [`average_ranks`] | `scipy.stats.friedmanchisquare`, `rankdata` |
 //!
 //! Conventions shared by every function:
 //!
@@ -29,6 +30,7 @@ pub mod correlation;
 pub mod descriptive;
 pub mod distributions;
 pub mod pca;
+pub mod rank;
 pub mod regression;
 pub mod ttest;
 
@@ -38,6 +40,7 @@ pub use descriptive::{
     describe, mean, median, sample_sd, sample_variance, standard_error, Summary,
 };
 pub use pca::{pca, Pca, PcaScaling};
+pub use rank::{average_ranks, friedman, Friedman};
 pub use regression::{linear_regression, LinearRegression};
 pub use ttest::{paired_t_test, PairedTTest};
 
