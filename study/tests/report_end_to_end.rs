@@ -407,6 +407,25 @@ fn a_synthetic_study_is_reported_end_to_end() {
     );
     let n_ranks = 15 * 4;
     assert_eq!(rk["difficulty_vs_enjoyment"]["value"]["n"], n_ranks);
+    // The omnibus tests: each aspect across policies and sections (and their subsets), on the
+    // 15 participants, Friedman's df and the RM-ANOVA's dfs those of the levels compared.
+    let omnibus = rk["omnibus"].as_array().unwrap();
+    assert!(omnibus.len() >= 4, "{omnibus:?}");
+    for o in omnibus {
+        let levels = o["levels"].as_array().unwrap().len() as i64;
+        assert_eq!(o["n"], 15, "{o}");
+        let f = &o["friedman"]["value"];
+        assert_eq!(f["df"], levels - 1, "{o}");
+        let p = f["p"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&p), "{o}");
+        let rm = &o["rm_anova_on_ranks"]["value"];
+        assert_eq!(rm["df_levels"], levels - 1);
+        assert_eq!(rm["df_error"], (levels - 1) * 14);
+    }
+    for aspect in ["enjoyment", "difficulty"] {
+        assert!(omnibus.iter().any(|o| o["aspect"] == aspect && o["across"] == "policies"));
+        assert!(omnibus.iter().any(|o| o["aspect"] == aspect && o["across"] == "sections"));
+    }
 
     // ---- Study two.
     let s2 = study(&summary, "study-two");

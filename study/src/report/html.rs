@@ -165,7 +165,7 @@ td:first-child,th:first-child,th{text-align:left}figure{margin:0 0 1em}figcaptio
                         );
                     }
                 }
-                for name in ["_rankings", "_ranking_paired_t", "_ranking_correlation"] {
+                for name in ["_rankings", "_ranking_omnibus", "_ranking_paired_t", "_ranking_correlation"] {
                     if let Some(t) = by(name) {
                         table_html(&mut out, t);
                     }

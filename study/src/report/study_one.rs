@@ -12,7 +12,7 @@ use super::{outcome, Outcome};
 use crate::questionnaire::{adjective_options, OTHERS};
 use crate::stats::{
     mean, one_way_anova, pca, pearson, repeated_measures_anova, sample_variance, standard_error,
-    OneWayAnova, PairedTTest, PcaScaling, Pearson, RepeatedMeasuresAnova,
+    Friedman, OneWayAnova, PairedTTest, PcaScaling, Pearson, RepeatedMeasuresAnova,
 };
 
 /// TAM item codes in Table 4.1's order, with the seed's names.
@@ -206,7 +206,29 @@ pub struct Rankings {
     pub per_section: Vec<RankStat>,
     pub paired_sections: Vec<PairedComparison>,
     pub paired_policies: Vec<PairedComparison>,
+    /// Omnibus tests of each aspect's ranks across levels (Fig. 4.6's "no difference among the
+    /// three characterized policies", p = 0.40 / 0.35, and "across sections 2–4", p = 0.5 /
+    /// 0.42): Friedman's test, the test for ranks, and the repeated-measures ANOVA on the same
+    /// ranks; the seed does not say which it ran.
+    pub omnibus: Vec<RankOmnibus>,
     pub difficulty_vs_enjoyment: Outcome<Pearson>,
+}
+
+/// One omnibus test of the ranks.
+#[derive(Debug, Clone, Serialize)]
+pub struct RankOmnibus {
+    /// enjoyment or difficulty.
+    pub aspect: String,
+    /// Which levels: every policy, the policies never played in the first section (the seed's
+    /// "three characterized policies"), every section, or the sections after the first (the
+    /// seed's "sections 2–4").
+    pub across: String,
+    /// The levels compared.
+    pub levels: Vec<String>,
+    /// Participants with a rank at every level.
+    pub n: usize,
+    pub friedman: Outcome<Friedman>,
+    pub rm_anova_on_ranks: Outcome<RepeatedMeasuresAnova>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -899,6 +921,43 @@ fn rankings(
             }
         }
     }
+    // The omnibus tests: one row per participant with a rank at every level of the set.
+    let first_section_policies: BTreeSet<String> =
+        p.sections.first().map_or_else(BTreeSet::new, |&s0| ranks.keys().filter_map(|who| policy_of(who, s0)).collect());
+    let later_policies: Vec<String> = p.policies.iter().filter(|pol| !first_section_policies.contains(*pol)).cloned().collect();
+    let mut omnibus = Vec::new();
+    for (aspect_index, aspect) in ["enjoyment", "difficulty"].iter().enumerate() {
+        let mut sets: Vec<(String, Vec<(String, Vec<f64>)>)> = Vec::new();
+        sets.push(("policies".into(), p.policies.iter().map(|pol| (pol.clone(), by_policy(aspect_index, pol))).collect()));
+        if later_policies.len() >= 3 && later_policies.len() < p.policies.len() {
+            sets.push((
+                "policies never played in the first section".into(),
+                later_policies.iter().map(|pol| (pol.clone(), by_policy(aspect_index, pol))).collect(),
+            ));
+        }
+        sets.push(("sections".into(), p.sections.iter().map(|&s| (format!("section {s}"), by_section(aspect_index, s))).collect()));
+        if p.sections.len() >= 4 {
+            sets.push((
+                "sections after the first".into(),
+                p.sections[1..].iter().map(|&s| (format!("section {s}"), by_section(aspect_index, s))).collect(),
+            ));
+        }
+        for (across, columns) in sets {
+            let participants = columns.first().map_or(0, |(_, c)| c.len());
+            let rows: Vec<Vec<f64>> = (0..participants)
+                .map(|i| columns.iter().map(|(_, c)| c[i]).collect::<Vec<f64>>())
+                .filter(|row| row.iter().all(|v| v.is_finite()))
+                .collect();
+            omnibus.push(RankOmnibus {
+                aspect: (*aspect).to_owned(),
+                across,
+                levels: columns.iter().map(|(l, _)| l.clone()).collect(),
+                n: rows.len(),
+                friedman: outcome(crate::stats::friedman(&rows)),
+                rm_anova_on_ranks: outcome(crate::stats::repeated_measures_anova(&rows)),
+            });
+        }
+    }
     let (mut e_all, mut d_all) = (Vec::new(), Vec::new());
     for r in ranks.values() {
         for s in &p.sections {
@@ -913,6 +972,7 @@ fn rankings(
         per_section,
         paired_sections,
         paired_policies,
+        omnibus,
         difficulty_vs_enjoyment: outcome(pearson(&d_all, &e_all)),
     })
 }

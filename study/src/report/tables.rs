@@ -545,6 +545,33 @@ pub fn study_one(s: &StudyOne) -> Vec<Table> {
             ],
             rows,
         ));
+        let mut rows = Vec::new();
+        for o in &r.omnibus {
+            let mut row = vec![Cell::t(&o.aspect), Cell::t(&o.across), Cell::t(&o.levels.join(", ")), Cell::Int(o.n as i64)];
+            row.extend(outcome_cells(&o.friedman, |f| [Cell::Num(f.statistic), Cell::Num(f.p), Cell::Int(f.df as i64)]));
+            row.extend(rm_cells(&o.rm_anova_on_ranks));
+            rows.push(row);
+        }
+        out.push(table(
+            n("ranking_omnibus"),
+            "Omnibus tests of the ranks (Fig. 4.6; the seed: p = 0.40 enjoyment, 0.35 difficulty across the three characterized policies; 0.5, 0.42 across sections 2-4): Friedman's test and the repeated-measures ANOVA on the ranks",
+            &[
+                "aspect",
+                "across",
+                "levels",
+                "n",
+                "Friedman chi-square",
+                "p",
+                "df",
+                "undefined because",
+                "RM-ANOVA F on ranks",
+                "p",
+                "df levels",
+                "df error",
+                "undefined because",
+            ],
+            rows,
+        ));
         let mut row = vec![Cell::t(
             "difficulty rank vs enjoyment rank (every participant x section)",
         )];
