@@ -17,7 +17,7 @@ use fencing_study::report::{report, ReportInput};
 use fencing_study::session::{run_session, Command, ScriptedCommands, SessionOptions};
 use fencing_study::stats::{
     linear_regression, mean, one_way_anova, paired_t_test, pearson, repeated_measures_anova,
-    sample_variance,
+    sample_sd, sample_variance,
 };
 use fencing_study::store::Store;
 use serde_json::Value;
@@ -491,6 +491,12 @@ fn a_synthetic_study_is_reported_end_to_end() {
         let entry = &s2["tam"][i];
         assert_eq!(entry["item"], *item);
         assert_eq!(entry["pairs"], 10);
+        // Signed by role: a is the heuristic (the baseline) whatever the order in the data;
+        // each policy's mean and sd are reported beside its median.
+        assert_eq!(pa, "heuristic");
+        close(mean(&a).unwrap(), &entry["mean_a"], "TAM mean a");
+        close(mean(&b).unwrap(), &entry["mean_b"], "TAM mean b");
+        close(sample_sd(&b).unwrap(), &entry["sd_b"], "TAM sd b");
         match paired_t_test(&a, &b) {
             Ok(t) if t.t.is_finite() => {
                 close(t.t, &entry["test"]["value"]["t"], "TAM t");

@@ -23,6 +23,10 @@ pub struct PolicyScore {
     pub points: Vec<(f64, f64)>,
 }
 
+/// The study two policy that is the baseline, not learned: Table 4.3's differences are signed
+/// baseline − RL.
+pub const BASELINE_POLICY: &str = "heuristic";
+
 #[derive(Debug, Clone, Serialize)]
 pub struct TamComparison {
     pub item: String,
@@ -30,6 +34,12 @@ pub struct TamComparison {
     /// Median of each policy's answers (every answer, paired or not).
     pub median_a: Option<f64>,
     pub median_b: Option<f64>,
+    /// Mean and sample SD of each policy's answers (every answer): Table 4.3's "medians" (3.6,
+    /// 3.9, 4.1 …) cannot be medians of ten integer answers, they are means.
+    pub mean_a: Option<f64>,
+    pub mean_b: Option<f64>,
+    pub sd_a: Option<f64>,
+    pub sd_b: Option<f64>,
     pub n_a: usize,
     pub n_b: usize,
     /// Participants who answered the item after both sections.
@@ -96,8 +106,13 @@ pub fn analyse(p: &Prepared<'_>, data: &StudyData, exclusions: &mut Vec<Exclusio
                 .and_then(|s| p.section_policy.get(&a.participant)?.get(&s).cloned())
         })
     };
-    let pa = p.policies.first().cloned().unwrap_or_default();
-    let pb = p.policies.get(1).cloned().unwrap_or_default();
+    // Signed by role, not by order: a is the baseline (the heuristic, where the study has it)
+    // and b the learned policy, so every difference reads baseline − RL as the seed's Table 4.3
+    // does, whichever policy the counterbalancing put first in the data.
+    let (pa, pb) = match p.policies.iter().position(|x| x == BASELINE_POLICY) {
+        Some(i) => (p.policies[i].clone(), p.policies.iter().find(|x| *x != BASELINE_POLICY).cloned().unwrap_or_default()),
+        None => (p.policies.first().cloned().unwrap_or_default(), p.policies.get(1).cloned().unwrap_or_default()),
+    };
     let mut tam = Vec::new();
     for (code, name) in TAM_ITEMS {
         let item = format!("tam.{code}");
@@ -137,6 +152,10 @@ pub fn analyse(p: &Prepared<'_>, data: &StudyData, exclusions: &mut Vec<Exclusio
             name: name.to_owned(),
             median_a: median(&va).ok(),
             median_b: median(&vb).ok(),
+            mean_a: crate::stats::mean(&va).ok(),
+            mean_b: crate::stats::mean(&vb).ok(),
+            sd_a: crate::stats::sample_sd(&va).ok(),
+            sd_b: crate::stats::sample_sd(&vb).ok(),
             n_a: va.len(),
             n_b: vb.len(),
             pairs: xa.len(),

@@ -638,14 +638,25 @@ pub fn study_two(s: &StudyTwo) -> Vec<Table> {
     ));
     let ma = format!("median {}", s.policy_a);
     let mb = format!("median {}", s.policy_b);
+    let mean_a = format!("mean {}", s.policy_a);
+    let mean_b = format!("mean {}", s.policy_b);
+    let sd_a = format!("sd {}", s.policy_a);
+    let sd_b = format!("sd {}", s.policy_b);
     out.push(table(
         n("tam_paired"),
-        "Table 4.3: TAM per policy (medians) and paired t-tests",
+        &format!(
+            "Table 4.3: TAM per policy (median, mean and sd: the seed's \"medians\" are means) and paired t-tests, signed by role: a = {} (the baseline), b = {}, differences a − b whatever the order",
+            s.policy_a, s.policy_b
+        ),
         &[
             "item",
             "name",
             &ma,
             &mb,
+            &mean_a,
+            &mean_b,
+            &sd_a,
+            &sd_b,
             "pairs",
             "mean difference (a - b)",
             "t",
@@ -661,6 +672,10 @@ pub fn study_two(s: &StudyTwo) -> Vec<Table> {
                     Cell::t(&t.name),
                     Cell::opt(t.median_a),
                     Cell::opt(t.median_b),
+                    Cell::opt(t.mean_a),
+                    Cell::opt(t.mean_b),
+                    Cell::opt(t.sd_a),
+                    Cell::opt(t.sd_b),
                     Cell::Int(t.pairs as i64),
                 ];
                 row.extend(t_cells(&t.test));
