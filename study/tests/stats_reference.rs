@@ -144,6 +144,7 @@ fn f_oneway_matches_scipy() {
         let n = name(case);
         match stats::one_way_anova(&groups) {
             Ok(ours) => {
+                mismatches.check(format!("{n} eta²"), ours.eta_squared, num(&case["eta_squared"]));
                 mismatches.check(format!("{n} F"), ours.f, num(&case["f"]));
                 mismatches.check(format!("{n} p"), ours.p, num(&case["p"]));
                 mismatches.check(
@@ -188,6 +189,8 @@ fn anova_rm_matches_statsmodels() {
         };
         match stats::repeated_measures_anova(&by_subject) {
             Ok(ours) => {
+                // The effect size is checked against the exact value, deviation or not.
+                mismatches.check(format!("{n} partial eta²"), ours.partial_eta_squared, num(&case["partial_eta_squared"]));
                 mismatches.check(format!("{n} F"), ours.f, num(&expected["f"]));
                 mismatches.check(format!("{n} p"), ours.p, num(&expected["p"]));
                 mismatches.check(
@@ -221,6 +224,7 @@ fn ttest_rel_matches_scipy() {
         let n = name(case);
         match stats::paired_t_test(&vector(&case["a"]), &vector(&case["b"])) {
             Ok(ours) => {
+                mismatches.check(format!("{n} Cohen's d_z"), ours.cohen_dz, num(&case["cohen_dz"]));
                 // Includes scipy's degenerate values: t = ±inf, p = 0 for a constant non-zero
                 // difference; t = p = NaN when every difference is zero.
                 mismatches.check(format!("{n} t"), ours.t, num(&case["t"]));

@@ -91,6 +91,9 @@ pub struct Table {
 }
 
 fn table(name: String, title: &str, columns: &[&str], rows: Vec<Vec<Cell>>) -> Table {
+    // Every row has a cell per column (a test or its "undefined because" added in one place and
+    // not the other would shift the columns silently).
+    debug_assert!(rows.iter().all(|r| r.len() == columns.len()), "table {name}: a row's length is not the header's ({})", columns.len());
     Table {
         name,
         title: title.to_owned(),
@@ -118,6 +121,7 @@ fn anova_cells(o: &Outcome<OneWayAnova>) -> Vec<Cell> {
             Cell::Num(a.p),
             Cell::Int(a.df_between as i64),
             Cell::Int(a.df_within as i64),
+            Cell::Num(a.eta_squared),
         ]
     })
 }
@@ -129,6 +133,7 @@ fn rm_cells(o: &Outcome<RepeatedMeasuresAnova>) -> Vec<Cell> {
             Cell::Num(a.p),
             Cell::Int(a.df_levels as i64),
             Cell::Int(a.df_error as i64),
+            Cell::Num(a.partial_eta_squared),
         ]
     })
 }
@@ -140,6 +145,7 @@ fn t_cells(o: &Outcome<PairedTTest>) -> Vec<Cell> {
             Cell::Num(t.t),
             Cell::Num(t.p),
             Cell::Int(t.df as i64),
+            Cell::Num(t.cohen_dz),
         ]
     })
 }
@@ -375,7 +381,7 @@ pub fn study_one(s: &StudyOne) -> Vec<Table> {
     out.push(table(
         n("score_anovas"),
         "Learning: ANOVAs of the scores (n = games, or participants for the policy and repeated-measures tests)",
-        &["policy", "test", "n", "F", "p", "df1", "df2", "undefined because"],
+        &["policy", "test", "n", "F", "p", "df1", "df2", "eta squared (partial for the repeated-measures tests)", "undefined because"],
         rows,
     ));
     out.push(table(
@@ -541,6 +547,7 @@ pub fn study_one(s: &StudyOne) -> Vec<Table> {
                 "t",
                 "p",
                 "df",
+                "Cohen's d_z",
                 "undefined because",
             ],
             rows,
@@ -568,6 +575,7 @@ pub fn study_one(s: &StudyOne) -> Vec<Table> {
                 "p",
                 "df levels",
                 "df error",
+                "partial eta squared",
                 "undefined because",
             ],
             rows,
@@ -662,6 +670,7 @@ pub fn study_two(s: &StudyTwo) -> Vec<Table> {
             "t",
             "p",
             "df",
+            "Cohen's d_z",
             "undefined because",
         ],
         s.tam

@@ -22,6 +22,8 @@ pub struct OneWayAnova {
     pub df_between: usize,
     /// Number of values - number of groups.
     pub df_within: usize,
+    /// η² = SS_between / SS_total = F·df1 / (F·df1 + df2) (1 for F = inf, NaN for F = NaN).
+    pub eta_squared: f64,
 }
 
 /// One-way ANOVA of two or more independent groups, possibly of different sizes
@@ -105,6 +107,7 @@ pub fn one_way_anova<G: AsRef<[f64]>>(groups: &[G]) -> StatsResult<OneWayAnova> 
         p: f_sf(f, df_between as f64, df_within as f64),
         df_between,
         df_within,
+        eta_squared: eta_squared_of(f, df_between, df_within),
     })
 }
 
@@ -119,6 +122,19 @@ pub struct RepeatedMeasuresAnova {
     pub df_levels: usize,
     /// Denominator degrees of freedom: (levels - 1)(subjects - 1) (statsmodels' "Den DF").
     pub df_error: usize,
+    /// Partial η² = SS_levels / (SS_levels + SS_error) = F·df1 / (F·df1 + df2) (1 for F = inf,
+    /// NaN for F = NaN).
+    pub partial_eta_squared: f64,
+}
+
+/// The share of variance an F with these degrees of freedom stands for: F·d1 / (F·d1 + d2),
+/// which is η² for a one-way ANOVA and partial η² for a repeated-measures one.
+pub fn eta_squared_of(f: f64, df1: usize, df2: usize) -> f64 {
+    if f == f64::INFINITY {
+        return 1.0;
+    }
+    let effect = f * df1 as f64;
+    effect / (effect + df2 as f64)
 }
 
 /// One-way repeated-measures ANOVA on a balanced design: `by_subject[i][j]` is subject i's
@@ -219,6 +235,7 @@ pub fn repeated_measures_anova<R: AsRef<[f64]>>(
         p: f_sf(f, df_levels as f64, df_error as f64),
         df_levels,
         df_error,
+        partial_eta_squared: eta_squared_of(f, df_levels, df_error),
     })
 }
 

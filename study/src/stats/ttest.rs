@@ -17,6 +17,10 @@ pub struct PairedTTest {
     pub df: usize,
     /// mean(a - b), the estimate the test is about.
     pub mean_difference: f64,
+    /// Cohen's d_z, the effect size of a paired design: the mean difference over the sample SD
+    /// of the differences (±inf where the differences are constant and not zero, NaN where they
+    /// are all zero, as t).
+    pub cohen_dz: f64,
 }
 
 /// Two-sided paired t-test of `a` against `b` (pair i is `a[i]`, `b[i]`).
@@ -38,22 +42,20 @@ pub fn paired_t_test(a: &[f64], b: &[f64]) -> StatsResult<PairedTTest> {
     let n = differences.len();
     let df = n - 1;
     let mean_difference = mean_unchecked(&differences);
-    let t = if is_constant(&differences) {
+    let (t, cohen_dz) = if is_constant(&differences) {
         // 0/0 or ±d/0, as numpy's division gives.
-        if differences[0] == 0.0 {
-            f64::NAN
-        } else {
-            f64::INFINITY.copysign(differences[0])
-        }
+        let v = if differences[0] == 0.0 { f64::NAN } else { f64::INFINITY.copysign(differences[0]) };
+        (v, v)
     } else {
         let variance = sum_of_squares_unchecked(&differences) / df as f64;
-        mean_difference / (variance / n as f64).sqrt()
+        (mean_difference / (variance / n as f64).sqrt(), mean_difference / variance.sqrt())
     };
     Ok(PairedTTest {
         t,
         p: t_two_sided_p(t, df as f64),
         df,
         mean_difference,
+        cohen_dz,
     })
 }
 
