@@ -381,6 +381,17 @@ fn a_synthetic_study_is_reported_end_to_end() {
         "every section with a peak is in one group"
     );
 
+    // The per-policy summary: n, mean, sd, median, min, max of every counted game's score.
+    for ps in s1["scores"].as_array().unwrap() {
+        let policy = ps["policy"].as_str().unwrap();
+        let values: Vec<f64> = counted(&store, "study-one").iter().filter(|g| g.1 == policy).map(|g| g.3).collect();
+        let d = &ps["summary"]["value"];
+        assert_eq!(d["n"], values.len());
+        close(mean(&values).unwrap(), &d["mean"], "policy mean");
+        close(sample_sd(&values).unwrap(), &d["sd"], "policy sd");
+        close(values.iter().cloned().fold(f64::INFINITY, f64::min), &d["min"], "policy min");
+    }
+
     // Style: eight features, top/bottom five, three components.
     let style = &s1["style"];
     assert_eq!(style["feature_names"].as_array().unwrap().len(), 8);

@@ -112,7 +112,7 @@ td:first-child,th:first-child,th{text-align:left}figure{margin:0 0 1em}figcaptio
                 }
                 out.push_str("</div><h3>The human learning effect</h3>");
                 figure(&mut out, "fig-4-5c", cap("fig-4-5c"), fig("fig-4-5c"));
-                for name in ["_scores_by_position", "_best_participant", "_score_anovas"] {
+                for name in ["_policy_scores", "_scores_by_position", "_best_participant", "_score_anovas"] {
                     if let Some(t) = by(name) {
                         table_html(&mut out, t);
                     }

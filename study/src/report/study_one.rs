@@ -12,7 +12,7 @@ use super::{outcome, Outcome};
 use crate::questionnaire::{adjective_options, OTHERS};
 use crate::stats::{
     mean, one_way_anova, pca, pearson, repeated_measures_anova, sample_variance, standard_error,
-    Friedman, OneWayAnova, PairedTTest, PcaScaling, Pearson, RepeatedMeasuresAnova,
+    Friedman, OneWayAnova, PairedTTest, PcaScaling, Pearson, RepeatedMeasuresAnova, Summary,
 };
 
 /// TAM item codes in Table 4.1's order, with the seed's names.
@@ -114,6 +114,9 @@ pub struct PositionStat {
 pub struct PolicyScores {
     pub policy: String,
     pub games: usize,
+    /// n, mean, SD, median, min and max of the policy's counted scores (a reviewer's per-policy
+    /// table).
+    pub summary: Outcome<Summary>,
     pub positions: Vec<PositionStat>,
     pub best_participant: Option<String>,
     pub best_participant_mean: Option<f64>,
@@ -568,9 +571,11 @@ pub fn analyse(p: &Prepared<'_>, data: &StudyData, exclusions: &mut Vec<Exclusio
                 (!row.is_empty()).then(|| row.into_iter().map(|x| x.1).collect())
             })
             .collect();
+        let all_scores: Vec<f64> = games.iter().filter_map(|g| g.score).collect();
         scores.push(PolicyScores {
             policy: policy.clone(),
             games: games.len(),
+            summary: outcome(crate::stats::describe(&all_scores)),
             positions: stats,
             best_participant: best.as_ref().map(|b| b.0.clone()),
             best_participant_mean: best.map(|b| b.1),

@@ -342,6 +342,21 @@ pub fn study_one(s: &StudyOne) -> Vec<Table> {
         }
     }
     out.push(table(
+        n("policy_scores"),
+        "Game scores per policy (every counted game)",
+        &["policy", "games", "mean", "sd", "median", "min", "max", "undefined because"],
+        s.scores
+            .iter()
+            .map(|p| {
+                let mut row = vec![Cell::t(&p.policy)];
+                row.extend(outcome_cells(&p.summary, |d| {
+                    [Cell::Int(d.n as i64), Cell::Num(d.mean), Cell::opt(d.sd), Cell::Num(d.median), Cell::Num(d.min), Cell::Num(d.max)]
+                }));
+                row
+            })
+            .collect(),
+    ));
+    out.push(table(
         n("scores_by_position"),
         "Fig. 4.5 c: score per policy and game position (mean ± standard error)",
         &["policy", "game", "n", "mean", "se"],
