@@ -191,6 +191,8 @@ fn anova_rm_matches_statsmodels() {
             Ok(ours) => {
                 // The effect size is checked against the exact value, deviation or not.
                 mismatches.check(format!("{n} partial eta²"), ours.partial_eta_squared, num(&case["partial_eta_squared"]));
+                mismatches.check(format!("{n} Greenhouse–Geisser ε"), ours.greenhouse_geisser_epsilon, num(&expected["greenhouse_geisser_epsilon"]));
+                mismatches.check(format!("{n} Greenhouse–Geisser p"), ours.p_greenhouse_geisser, num(&expected["p_greenhouse_geisser"]));
                 mismatches.check(format!("{n} F"), ours.f, num(&expected["f"]));
                 mismatches.check(format!("{n} p"), ours.p, num(&expected["p"]));
                 mismatches.check(

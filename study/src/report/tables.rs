@@ -122,6 +122,9 @@ fn anova_cells(o: &Outcome<OneWayAnova>) -> Vec<Cell> {
             Cell::Int(a.df_between as i64),
             Cell::Int(a.df_within as i64),
             Cell::Num(a.eta_squared),
+            // No sphericity to correct in independent groups.
+            Cell::Missing,
+            Cell::Missing,
         ]
     })
 }
@@ -134,6 +137,8 @@ fn rm_cells(o: &Outcome<RepeatedMeasuresAnova>) -> Vec<Cell> {
             Cell::Int(a.df_levels as i64),
             Cell::Int(a.df_error as i64),
             Cell::Num(a.partial_eta_squared),
+            Cell::Num(a.greenhouse_geisser_epsilon),
+            Cell::Num(a.p_greenhouse_geisser),
         ]
     })
 }
@@ -396,7 +401,7 @@ pub fn study_one(s: &StudyOne) -> Vec<Table> {
     out.push(table(
         n("score_anovas"),
         "Learning: ANOVAs of the scores (n = games, or participants for the policy and repeated-measures tests)",
-        &["policy", "test", "n", "F", "p", "df1", "df2", "eta squared (partial for the repeated-measures tests)", "undefined because"],
+        &["policy", "test", "n", "F", "p", "df1", "df2", "eta squared (partial for the repeated-measures tests)", "Greenhouse-Geisser epsilon", "p (Greenhouse-Geisser)", "undefined because"],
         rows,
     ));
     out.push(table(
@@ -591,6 +596,8 @@ pub fn study_one(s: &StudyOne) -> Vec<Table> {
                 "df levels",
                 "df error",
                 "partial eta squared",
+                "Greenhouse-Geisser epsilon",
+                "p (Greenhouse-Geisser)",
                 "undefined because",
             ],
             rows,

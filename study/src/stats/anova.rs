@@ -125,6 +125,47 @@ pub struct RepeatedMeasuresAnova {
     /// Partial η² = SS_levels / (SS_levels + SS_error) = F·df1 / (F·df1 + df2) (1 for F = inf,
     /// NaN for F = NaN).
     pub partial_eta_squared: f64,
+    /// Greenhouse–Geisser's sphericity ε = tr(S*)² / ((k − 1) tr(S*²)), S* the double-centred
+    /// sample covariance of the levels (1 for two levels; NaN where the levels do not vary).
+    pub greenhouse_geisser_epsilon: f64,
+    /// The p-value with both dfs multiplied by ε.
+    pub p_greenhouse_geisser: f64,
+}
+
+/// Greenhouse–Geisser's ε of a balanced design (rows = subjects, columns = levels).
+fn greenhouse_geisser<R: AsRef<[f64]>>(by_subject: &[R]) -> f64 {
+    let n = by_subject.len();
+    let k = by_subject.first().map_or(0, |r| r.as_ref().len());
+    if n < 2 || k < 2 {
+        return f64::NAN;
+    }
+    let means: Vec<f64> = (0..k).map(|j| by_subject.iter().map(|r| r.as_ref()[j]).sum::<f64>() / n as f64).collect();
+    let mut cov = vec![vec![0.0; k]; k];
+    for (j, row) in cov.iter_mut().enumerate() {
+        for (l, c) in row.iter_mut().enumerate() {
+            *c = by_subject.iter().map(|r| (r.as_ref()[j] - means[j]) * (r.as_ref()[l] - means[l])).sum::<f64>() / (n - 1) as f64;
+        }
+    }
+    let row_means: Vec<f64> = cov.iter().map(|r| r.iter().sum::<f64>() / k as f64).collect();
+    let grand = row_means.iter().sum::<f64>() / k as f64;
+    let (mut trace, mut trace_sq) = (0.0, 0.0);
+    for j in 0..k {
+        for l in 0..k {
+            // S is symmetric, so its column means are its row means.
+            let centred = cov[j][l] - row_means[j] - row_means[l] + grand;
+            if j == l {
+                trace += centred;
+            }
+            trace_sq += centred * centred;
+        }
+    }
+    // No structure left after double-centring (exactly additive data: every covariance equal)
+    // is 0/0; rounding in the column means leaves residue of the order of ε·scale, not 0.
+    let scale = cov.iter().flatten().fold(0.0f64, |m, c| m.max(c.abs()));
+    if trace_sq <= (1e-10 * scale).powi(2) || scale == 0.0 {
+        return f64::NAN;
+    }
+    (trace * trace / ((k - 1) as f64 * trace_sq)).min(1.0)
 }
 
 /// The share of variance an F with these degrees of freedom stands for: F·d1 / (F·d1 + d2),
@@ -230,12 +271,15 @@ pub fn repeated_measures_anova<R: AsRef<[f64]>>(
     } else {
         (ss_levels / df_levels as f64) / (ss_error / df_error as f64)
     };
+    let epsilon = greenhouse_geisser(by_subject);
     Ok(RepeatedMeasuresAnova {
         f,
         p: f_sf(f, df_levels as f64, df_error as f64),
         df_levels,
         df_error,
         partial_eta_squared: eta_squared_of(f, df_levels, df_error),
+        greenhouse_geisser_epsilon: epsilon,
+        p_greenhouse_geisser: f_sf(f, epsilon * df_levels as f64, epsilon * df_error as f64),
     })
 }
 
