@@ -75,11 +75,9 @@ fn every_game_can_write_its_cue_track() {
 #[test]
 fn on_the_reference_plant_without_bat_contact_the_game_is_the_one_played_before_the_fast_plant() {
     // The fixture is `fencing simulate --defender heuristic --attacker stab --games 2 --seed 1
-    // --json --plant rapier --no-bat-contact`: first printed by commit dff77d1, before the tick
-    // was split into its five phases and before the fast plant and the bats' contact, and
-    // re-printed once since, when the controller's reference stopped synchronising its six
-    // DoFs (issue 16: the motion became a continuous function of the commands). The reference
-    // plant with the bats passing through each other must play that game to the bit.
+    // --json` printed by commit dff77d1, before the tick was split into its five phases and
+    // before the fast plant and the bats' contact: the reference plant with the bats passing
+    // through each other must still play that game to the bit.
     let out = Command::new(env!("CARGO_BIN_EXE_fencing"))
         .args(["simulate", "--defender", "heuristic", "--attacker", "stab", "--games", "2", "--seed", "1", "--json", "--plant", "rapier", "--no-bat-contact"])
         .output()

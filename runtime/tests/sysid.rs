@@ -202,27 +202,3 @@ fn a_short_seeded_fit_on_a_tiny_problem_converges_and_resumes() {
     assert!((back.controller.kp_linear_n_per_m - kp_truth).abs() < 1e-6 * kp_truth);
     let _ = std::fs::remove_dir_all(&dir);
 }
-
-
-#[test]
-fn the_arm_s_motion_is_a_continuous_function_of_its_start() {
-    // What makes identification possible at all: a replay from a start a hair off the recorded
-    // one stays a hair off it (with ruckig's time synchronisation it did not: a 1e-12 rad
-    // change gave trajectories 1.4 mm RMS apart; now nanometres, measured 1.9e-9, 3.3e-11 and
-    // 1.2e-6 m for the three below).
-    let arena = Arena::default();
-    let dir = temp("continuity");
-    let d = ArmParams::defaults(&arena).unwrap();
-    let path = dir.join("r.csv");
-    record(&path, &short(4, 3.0), &d, &MeasurementNoise::default());
-    let rec = sysid::read_recording(&path).unwrap();
-    for (eps, bound_m) in [(1e-12, 1e-8), (1e-9, 1e-8), (1e-6, 1e-5)] {
-        let mut r = rec.clone();
-        r.samples[0].joints.position_rad[0] += eps;
-        r.samples[0].joints.position_rad[3] -= eps;
-        let e = recording_error(&arena, PlantKind::Chain, &d, &r);
-        eprintln!("start off by {eps:e} rad: RMS {:e} m", e.rms_position_m);
-        assert!(e.rms_position_m < bound_m, "start off by {eps} rad: RMS {} m", e.rms_position_m);
-    }
-    let _ = std::fs::remove_dir_all(&dir);
-}

@@ -308,6 +308,20 @@ fn friedman_matches_scipy() {
 }
 
 #[test]
+fn holm_matches_statsmodels() {
+    let reference = reference();
+    let mut mismatches = Mismatches::default();
+    for case in cases(&reference, "holm") {
+        let n = name(case);
+        let ours = stats::holm(&vector(&case["p"]));
+        for (i, (o, e)) in ours.iter().zip(vector(&case["adjusted"])).enumerate() {
+            mismatches.check(format!("{n}[{i}]"), *o, e);
+        }
+    }
+    mismatches.assert_none("holm");
+}
+
+#[test]
 fn descriptive_matches_numpy() {
     let reference = reference();
     let mut mismatches = Mismatches::default();

@@ -14,7 +14,7 @@
 //! refused input allocates nothing either.
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
-use rsruckig::prelude::{DataArrayOrVec, IgnoreErrorHandler, InputParameter, OutputParameter, Ruckig, RuckigResult, Synchronization};
+use rsruckig::prelude::{DataArrayOrVec, IgnoreErrorHandler, InputParameter, OutputParameter, Ruckig, RuckigResult};
 
 use super::limits::TrajectoryLimits;
 use crate::robot::SUBSTEP_S;
@@ -60,13 +60,14 @@ impl CartesianTrajectory {
             output: OutputParameter::new(None),
             home_rotation,
         };
-        // Each DoF on its own time-optimal profile, not ruckig's default time synchronisation:
-        // synchronising picks the common duration around each DoF's blocked intervals, which
-        // makes the reference jump between profiles on a last-bit change of its inputs (seen
-        // in system identification: a 1e-12 rad change of the start gave a 1.4 mm RMS
-        // different trajectory over 10 s). Unsynchronised, the motion is a continuous
-        // function of the commands; every per-axis limit holds either way.
-        t.input.synchronization = Synchronization::None;
+        // ruckig's default time synchronisation of the six DoFs stays, though it makes the
+        // reference jump between profiles on a last-bit change of its inputs (system
+        // identification measured it: a 1e-12 rad change of the start, trajectories 1.4 mm RMS
+        // apart over 10 s). Unsynchronised DoFs made the motion continuous, but the safety
+        // property test (`robot_safety.rs`) then found the tip at 1.34 m/s near the person for
+        // the 1.18 m/s limit: independent axes at their limits together outrun the tip-speed
+        // guard. Until a reference that is both continuous and bounded in its tip speed exists,
+        // safety wins.
         t.set_limits(&TrajectoryLimits::default(), 1.0);
         t.reset(position_m, rotation);
         t

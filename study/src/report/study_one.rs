@@ -198,6 +198,18 @@ pub struct PairedComparison {
     pub b: String,
     pub n: usize,
     pub test: Outcome<PairedTTest>,
+    /// The test's p adjusted by Holm's step-down method within its family (one aspect's
+    /// comparisons between sections, or between policies); NaN where the test is undefined.
+    pub p_holm: f64,
+}
+
+/// Set each comparison's Holm-adjusted p within the family of those `in_family` picks.
+fn adjust_holm(comparisons: &mut [PairedComparison], in_family: impl Fn(&PairedComparison) -> bool) {
+    let members: Vec<usize> = (0..comparisons.len()).filter(|&i| in_family(&comparisons[i])).collect();
+    let p: Vec<f64> = members.iter().map(|&i| comparisons[i].test.value.as_ref().map_or(f64::NAN, |t| t.p)).collect();
+    for (&i, adjusted) in members.iter().zip(crate::stats::holm(&p)) {
+        comparisons[i].p_holm = adjusted;
+    }
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -910,6 +922,7 @@ fn rankings(
                     b: format!("section {b}"),
                     n: x.len(),
                     test: outcome(crate::stats::paired_t_test(&x, &y)),
+                    p_holm: f64::NAN,
                 });
             }
         }
@@ -922,9 +935,15 @@ fn rankings(
                     b: b.clone(),
                     n: x.len(),
                     test: outcome(crate::stats::paired_t_test(&x, &y)),
+                    p_holm: f64::NAN,
                 });
             }
         }
+    }
+    // Post-hoc comparisons, Holm-adjusted within each aspect's family.
+    for aspect in ["enjoyment", "difficulty"] {
+        adjust_holm(&mut paired_sections, |c| c.aspect == aspect);
+        adjust_holm(&mut paired_policies, |c| c.aspect == aspect);
     }
     // The omnibus tests: one row per participant with a rank at every level of the set.
     let first_section_policies: BTreeSet<String> =

@@ -553,11 +553,12 @@ pub fn study_one(s: &StudyOne) -> Vec<Table> {
                 Cell::Int(c.n as i64),
             ];
             row.extend(t_cells(&c.test));
+            row.push(Cell::Num(c.p_holm));
             rows.push(row);
         }
         out.push(table(
             n("ranking_paired_t"),
-            "Paired t-tests of the ranks between sections and between policies",
+            "Paired t-tests of the ranks between sections and between policies (post hoc: p adjusted by Holm's method within each aspect's sections, or policies)",
             &[
                 "aspect",
                 "a",
@@ -569,6 +570,7 @@ pub fn study_one(s: &StudyOne) -> Vec<Table> {
                 "df",
                 "Cohen's d_z",
                 "undefined because",
+                "p (Holm)",
             ],
             rows,
         ));

@@ -13,6 +13,7 @@
 //! | [`mean`], [`sample_sd`], [`standard_error`], [`median`], [`describe`] | numpy / `scipy.stats.sem` |
 //! | [`pca()`]                       | numpy: centred columns, `numpy.linalg.svd`  |
 //! | [`friedman`], [`average_ranks`] | `scipy.stats.friedmanchisquare`, `rankdata` |
+//! | [`holm`]                        | `statsmodels` `multipletests(method="holm")` |
 //!
 //! Conventions shared by every function:
 //!
@@ -40,7 +41,7 @@ pub use descriptive::{
     describe, mean, median, sample_sd, sample_variance, standard_error, Summary,
 };
 pub use pca::{pca, Pca, PcaScaling};
-pub use rank::{average_ranks, friedman, Friedman};
+pub use rank::{average_ranks, friedman, holm, Friedman};
 pub use regression::{linear_regression, LinearRegression};
 pub use ttest::{paired_t_test, PairedTTest};
 

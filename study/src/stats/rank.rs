@@ -133,3 +133,20 @@ mod tests {
         assert!(tied.statistic.is_nan() && tied.p.is_nan());
     }
 }
+
+/// Holm's step-down adjustment of a family of p-values (`statsmodels.stats.multitest.
+/// multipletests(p, method="holm")`): sorted ascending, p_(i) becomes the running maximum of
+/// min(1, (m − i) p_(i)) (0-based i), returned in the input's order. A NaN p (a test that
+/// could not be run) stays NaN and is not counted in the family.
+pub fn holm(p: &[f64]) -> Vec<f64> {
+    let mut order: Vec<usize> = (0..p.len()).filter(|&i| !p[i].is_nan()).collect();
+    order.sort_by(|&a, &b| p[a].total_cmp(&p[b]));
+    let m = order.len();
+    let mut out = vec![f64::NAN; p.len()];
+    let mut running = 0.0f64;
+    for (rank, &i) in order.iter().enumerate() {
+        running = running.max(((m - rank) as f64 * p[i]).min(1.0));
+        out[i] = running;
+    }
+    out
+}
