@@ -422,7 +422,7 @@ fn evaluate_all(arena: &Arena, config: &FitConfig, recordings: &[Recording], poi
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(points.len()).max(1);
     let next = AtomicUsize::new(0);
     let mut out = vec![f64::NAN; points.len()];
-    let results: Vec<Vec<(usize, f64)>> = std::thread::scope(|scope| {
+    let results: Vec<std::thread::Result<Vec<(usize, f64)>>> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..threads)
             .map(|_| {
                 scope.spawn(|| {
@@ -438,13 +438,18 @@ fn evaluate_all(arena: &Arena, config: &FitConfig, recordings: &[Recording], poi
                 })
             })
             .collect();
-        handles.into_iter().map(|h| h.join().unwrap_or_default()).collect()
+        handles.into_iter().map(|h| h.join()).collect()
     });
-    for (i, c) in results.into_iter().flatten() {
-        out[i] = c;
+    for worker in results {
+        let Ok(mine) = worker else {
+            return Err("a replay worker panicked; no candidate of this generation was recorded".into());
+        };
+        for (i, c) in mine {
+            out[i] = c;
+        }
     }
     if out.iter().any(|c| c.is_nan()) {
-        return Err("a replay worker failed; no candidate of this generation was recorded".into());
+        return Err("a candidate of this generation was not played; none of it was recorded".into());
     }
     Ok(out)
 }

@@ -70,11 +70,14 @@ impl<S: Send + Sync> axum::extract::FromRequest<S> for LimitedBody {
 
     async fn from_request(req: axum::extract::Request, _: &S) -> Result<Self, Response> {
         let too_large = || (StatusCode::PAYLOAD_TOO_LARGE, format!("a request body is at most {BODY_LIMIT} bytes")).into_response();
-        let declared = req
-            .headers()
-            .get(header::CONTENT_LENGTH)
-            .and_then(|v| v.to_str().ok())
-            .and_then(|v| v.parse::<u64>().ok());
+        // A Content-Length that is not a number is the client's error, not "no length".
+        let declared = match req.headers().get(header::CONTENT_LENGTH) {
+            None => None,
+            Some(v) => match v.to_str().ok().and_then(|v| v.trim().parse::<u64>().ok()) {
+                Some(n) => Some(n),
+                None => return Err((StatusCode::BAD_REQUEST, "the Content-Length header is not a number").into_response()),
+            },
+        };
         if declared.is_some_and(|n| n > BODY_LIMIT as u64) {
             return Err(too_large());
         }
