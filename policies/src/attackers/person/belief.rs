@@ -11,9 +11,15 @@
 //!   first did, dragged it toward the person: tones mostly sound as the bat crosses the near
 //!   surface, and the belief crept 13 cm toward the person over three games, each game's strikes
 //!   aimed shallower than the last, and the scores fell game by game.)
-//! - **miss** (no tone, though the bat was where the belief puts the inside): the centre is not
-//!   there; the belief moves away from those points, to a radius beyond them, and the next aim
-//!   is spread wider (a search that widens with each consecutive miss).
+//! - **silence** where the belief puts the inside: the centre is not within a radius of those
+//!   points; the belief moves away from them, to a radius beyond. This counts in an attack that
+//!   then heard a tone too: a strike passes through the silent near side of a belief that sits
+//!   too close to the person before it hears the tone deeper in, and with only the tones
+//!   counted once any sounded, nothing ever pushed such a belief back (beliefs drifted 3–7 cm
+//!   toward the person over ten games, all of them the same way: every entry side lies on the
+//!   person's half). The two constraints are met together (alternating projections).
+//! - **miss** (no tone at all in an attack): the next aim is spread wider (a search that widens
+//!   with each consecutive miss).
 
 use fencing_game::Vec3;
 use serde::{Deserialize, Serialize};
@@ -56,21 +62,29 @@ impl TargetBelief {
     /// we give it). An attack that heard no tone is a miss. Returns whether it was a hit.
     pub fn conclude(&mut self, attacked: bool, rate: f32, radius_m: f32) -> bool {
         let hit = self.in_n > 0;
+        let in_mean = hit.then(|| self.in_sum / self.in_n as f32);
+        let silent_mean = (self.silent_n > 0 && (hit || attacked)).then(|| self.silent_sum / self.silent_n as f32);
+        // The centre most like this one that both kinds of evidence allow: within a radius of
+        // where the tone sounded, a radius or more from where it was silent (alternating
+        // projections onto the two sets, ending on the tones' so that a hit is never argued
+        // away).
+        let mut goal = self.centre_m;
+        for _ in 0..4 {
+            if let Some(m) = silent_mean {
+                let off = goal - m;
+                if off.length() < radius_m {
+                    goal = m + off.normalize_or(-Vec3::X) * radius_m;
+                }
+            }
+            if let Some(m) = in_mean {
+                goal = m + (goal - m).clamp_length_max(radius_m);
+            }
+        }
+        self.centre_m += (goal - self.centre_m) * rate;
         if hit {
-            let m = self.in_sum / self.in_n as f32;
-            let consistent = m + (self.centre_m - m).clamp_length_max(radius_m);
-            self.centre_m += (consistent - self.centre_m) * rate;
             self.misses = 0;
             self.hits_total += 1;
         } else if attacked {
-            if self.silent_n > 0 {
-                let m = self.silent_sum / self.silent_n as f32;
-                let off = self.centre_m - m;
-                if off.length() < radius_m {
-                    let beyond = m + off.normalize_or(-Vec3::X) * radius_m;
-                    self.centre_m += (beyond - self.centre_m) * rate;
-                }
-            }
             self.misses += 1;
         }
         self.in_sum = Vec3::ZERO;
@@ -123,6 +137,25 @@ mod tests {
         let from_tones = (b.centre_m - (centre() + Vec3::X * 0.10)).length();
         assert!((from_tones - R).abs() < 1e-3, "{from_tones}");
         assert!((b.centre_m - centre()).length() < 0.05 + 1e-3);
+    }
+
+    #[test]
+    fn silence_on_the_way_in_corrects_a_belief_too_close_to_the_person_even_after_a_hit() {
+        // Believed 6 cm toward the person (+x). The strike crosses the believed inside at
+        // 17–20 cm in front of the true centre in silence, then the tone sounds from 14 cm in.
+        // The belief must move back toward the truth (to a radius beyond the silent points'
+        // mean, 3.5 cm off), not stay where the tones alone allow (6 cm off, with them).
+        let wrong = centre() + Vec3::X * 0.06;
+        let mut b = TargetBelief::new(wrong);
+        for _ in 0..20 {
+            b.note_silent(centre() + Vec3::X * 0.20);
+            b.note_silent(centre() + Vec3::X * 0.17);
+            b.note_in(centre() + Vec3::X * 0.14);
+            assert!(b.conclude(true, 0.5, R));
+        }
+        let err = b.centre_m - centre();
+        assert!(err.x < 0.04, "the belief moved back toward the truth: {err:?}");
+        assert!((b.centre_m - (centre() + Vec3::X * 0.14)).length() <= R + 1e-4, "and stays consistent with the tones");
     }
 
     #[test]

@@ -194,6 +194,13 @@ pub struct PersonModel {
     toward_person: Vec3,
     centre_m: Vec3,
     radius_m: f32,
+    /// How far from the target centre the bat's axis is when the tone starts: the target's
+    /// radius plus the person's bat's (the rules score the bat's surface, not its axis). The
+    /// tones teach the person this sphere; judging them against the bare radius, every tone
+    /// heard with the axis in the outer 3 cm dragged the belief toward the person, and beliefs
+    /// that started right drifted 6–8 cm toward the person over ten games (aims shallower,
+    /// scores falling game by game).
+    tone_radius_m: f32,
     radii_m: f32,
     tick_s: f32,
     rng: ChaCha8Rng,
@@ -237,6 +244,7 @@ impl PersonModel {
             toward_person: arena.safety_line.normal,
             centre_m: arena.target.centre_m,
             radius_m: arena.target.radius_m,
+            tone_radius_m: arena.target.radius_m + arena.attacker_bat.radius_m,
             radii_m: arena.attacker_bat.radius_m + arena.defender_bat.radius_m,
             tick_s,
             rng: ChaCha8Rng::seed_from_u64(0),
@@ -332,6 +340,11 @@ impl PersonModel {
         self.tr.peak_speed_mps * self.vigour()
     }
 
+    /// Where the bat's planned motion ends, (tip, grip), world frame (for tests and traces).
+    pub fn planned_goal(&self) -> (Vec3, Vec3) {
+        self.plan.goal()
+    }
+
     fn delay_ticks(&self, s: f32) -> usize {
         ((s / self.tick_s).round().max(0.0) as usize).min(HISTORY - 1)
     }
@@ -381,7 +394,7 @@ impl PersonModel {
             }
             self.hold_s = self.hold_s.clamp(HOLD_RANGE_S.0, HOLD_RANGE_S.1);
         }
-        self.belief.conclude(e.attacked, self.tr.learning_rate, self.radius_m);
+        self.belief.conclude(e.attacked, self.tr.learning_rate, self.tone_radius_m);
         self.new_episode();
     }
 
@@ -718,11 +731,14 @@ impl PersonModel {
         self.episode.points += tones.points();
         let then = self.vision.back(self.aud_ticks).own;
         let (p, _) = closest_point_on_segment(self.belief.centre_m, then.grip, then.tip);
-        let attacking = matches!(self.phase, Phase::Striking { .. } | Phase::Holding { .. } | Phase::Sweeping { .. });
+        // Silence counts whatever the person is doing when it hears it: counting it only while
+        // striking or holding, the tones of a withdrawal's last ticks in (near the surface on the
+        // person's side) were kept and the silence of its first ticks out was not, a one-sided
+        // pull that dragged the belief toward the person, game after game.
         if tones.in_target() {
             self.belief.note_in(p);
             self.last_in_tone_s = self.t_s;
-        } else if attacking && (p - self.belief.centre_m).length() < self.radius_m {
+        } else if (p - self.belief.centre_m).length() < self.tone_radius_m {
             self.belief.note_silent(p);
         }
         if tones.penalty {
@@ -782,7 +798,7 @@ impl Policy for PersonModel {
         self.heard_next = 0;
         // An attack cut off by the end of the last game is learned from as far as it went.
         if self.games_played > 0 {
-            self.belief.conclude(self.episode.attacked, self.tr.learning_rate, self.radius_m);
+            self.belief.conclude(self.episode.attacked, self.tr.learning_rate, self.tone_radius_m);
         }
         self.new_episode();
     }
