@@ -334,6 +334,32 @@ fn a_persons_score_against_the_heuristic_rises_over_ten_games_on_average() {
     assert!(slope > 0.0, "the regression slope over games is positive: {slope}");
 }
 
+#[test]
+fn the_belief_of_the_invisible_target_gets_better_over_a_session_and_does_not_drift_toward_the_person() {
+    // The tones are all the person learns the target from, and every entry side lies on the
+    // person's half of it: a belief that took only the tones' side of the evidence crept toward
+    // the person (+x) game after game, even from a right first guess.
+    let arena = Arena::default();
+    let persons = 12u64;
+    let (mut first, mut last, mut drift_x) = (0.0f32, 0.0f32, 0.0f32);
+    for s in 0..persons {
+        let mut p = person();
+        let mut d = heuristic();
+        for g in 0..10u64 {
+            play(&mut p, &mut d, heuristic_start(&arena), 5000 * s + g + 1, GAME_TICKS);
+            if g == 0 {
+                first += Vec3::from_array(p.traits().unwrap().belief_offset_m).length() / persons as f32;
+            }
+        }
+        let e = p.session().belief_error_m;
+        last += e.length() / persons as f32;
+        drift_x += e.x / persons as f32;
+    }
+    println!("belief error: first guess {first:.3} m, after ten games {last:.3} m (mean x {drift_x:+.3} m)");
+    assert!(last < 0.75 * first, "the belief got better: {first:.3} → {last:.3} m");
+    assert!(drift_x.abs() < 0.03, "and not toward either player: mean x error {drift_x:+.3} m");
+}
+
 // ---- (6) nothing allocated in the tick ----
 
 #[test]

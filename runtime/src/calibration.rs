@@ -7,8 +7,9 @@
 //! **What is fitted and what is not.** The literature figures of the population (reaction
 //! times, Fitts' law, motor noise, the decision interval) stay where their sources put them; the
 //! fit moves only the ranges the project had to guess ([`FIT_PARAMETERS`]: peak speed,
-//! aggression, exploration, learning rate, the first planned hold, fatigue). Each is a uniform
-//! range `[lo, lo + span]` (fatigue: `[c/2, 3c/2]`), and the search runs on a unit cube mapped
+//! aggression, exploration, learning rate, the first planned hold, fatigue, how well the person
+//! knows the target at the start, its patience for an opening). Each is a uniform range `[lo, lo + span]` (fatigue:
+//! `[c/2, 3c/2]`; the first guess's sd and the patience: one value each), and the search runs on a unit cube mapped
 //! linearly onto the bounds written beside each parameter.
 //!
 //! **The targets** are study two's published figures against the heuristic ([`STUDY_TWO`]: 10
@@ -243,7 +244,19 @@ pub struct FitParameter {
 /// What the fit moves, in the order of the search vector. The bounds are ours: wide enough to
 /// hold every plausible person, and human where a figure of people exists (a bat's peak speed
 /// up to 5 m/s: see `HumanMotion`).
-pub const FIT_PARAMETERS: [FitParameter; 11] = [
+///
+/// `belief_offset_sd_m.value` is how well a person knows the invisible target when the games
+/// begin (the sd per axis of the first guess of its centre; fixed, not a range): the seed gives
+/// its participants 5 minutes with the tones before the practice games and says nothing of what
+/// they knew after. It is what there is to learn across games, so it bears on the learning
+/// slope. (Tried once before, when the belief drifted toward the person whatever it learned,
+/// the fit set it to 0; the belief now converges, `belief.rs`.)
+///
+/// `patience_scale.value` is the tempo: how long a person waits for an opening before striking
+/// anyway, as a multiple of the tactics' own (guessed) patience. Traced against the heuristic,
+/// the shipped persons spent 12.7 s of a 20 s game waiting for an opening, and struck 4 times a
+/// game.
+pub const FIT_PARAMETERS: [FitParameter; 13] = [
     FitParameter { name: "peak_speed_mps.lo", lo: 1.0, hi: 3.0 },
     FitParameter { name: "peak_speed_mps.span", lo: 0.0, hi: 2.0 },
     FitParameter { name: "aggression.lo", lo: 0.0, hi: 0.8 },
@@ -255,6 +268,8 @@ pub const FIT_PARAMETERS: [FitParameter; 11] = [
     FitParameter { name: "hold_prior_s.lo", lo: 0.1, hi: 1.0 },
     FitParameter { name: "hold_prior_s.span", lo: 0.0, hi: 1.5 },
     FitParameter { name: "fatigue_per_game.centre", lo: 0.0, hi: 0.03 },
+    FitParameter { name: "belief_offset_sd_m.value", lo: 0.0, hi: 0.15 },
+    FitParameter { name: "patience_scale.value", lo: 0.1, hi: 3.0 },
 ];
 
 /// The parameter values at the unit-cube point `x` (clamped into the cube).
@@ -273,6 +288,8 @@ pub fn population_at(base: &PersonPopulation, x: &[f64]) -> PersonPopulation {
     p.learning_rate = range(v[6], v[7], 1.0);
     p.hold_prior_s = range(v[8], v[9], 3.0);
     p.fatigue_per_game = Dist::Uniform { lo: (0.5 * v[10]) as f32, hi: (1.5 * v[10]) as f32 };
+    p.belief_offset_sd_m = Dist::Fixed { value: v[11] as f32 };
+    p.patience_scale = Dist::Fixed { value: v[12] as f32 };
     p
 }
 
@@ -288,7 +305,9 @@ pub fn point_of(population: &PersonPopulation) -> Vec<f64> {
     let (g, h) = lo_span(&population.learning_rate);
     let (i, j) = lo_span(&population.hold_prior_s);
     let (flo, fhi) = population.fatigue_per_game.range();
-    let values = [a, b, c, d, e, f, g, h, i, j, f64::from(flo + fhi) / 2.0];
+    let (blo, bhi) = population.belief_offset_sd_m.range();
+    let (plo, phi) = population.patience_scale.range();
+    let values = [a, b, c, d, e, f, g, h, i, j, f64::from(flo + fhi) / 2.0, f64::from(blo + bhi) / 2.0, f64::from(plo + phi) / 2.0];
     FIT_PARAMETERS.iter().zip(values).map(|(p, v)| ((v - p.lo) / (p.hi - p.lo)).clamp(0.0, 1.0)).collect()
 }
 

@@ -611,7 +611,7 @@ impl PersonModel {
         let wait = self.episode.tactic == Tactic::Wait;
         let need = lerp(0.20, -0.10, a) + self.margin_bias_s + if wait { 0.1 } else { 0.0 } - if self.episode.feinted { 0.1 } else { 0.0 };
         let open = o.clearance_m >= lerp(0.05, 0.015, a) && o.margin_s >= need;
-        let impatient = self.episode.feinted || waited > style.patience_s * (1.5 - a);
+        let impatient = self.episode.feinted || waited > style.patience_s * (1.5 - a) * self.tr.patience_scale;
         if self.episode.tactic == Tactic::Lure && self.episode.lured.is_none() {
             let side = self.lure_side(robot);
             let tip = self.wait_spot(own, side, style.hover_gap_m);
@@ -623,7 +623,7 @@ impl PersonModel {
             // used to wait on for one with clearance, and against the heuristic, whose bat sits
             // between the person's bat and the target, it struck two to five times a game).
             self.strike(own, o);
-        } else if style.fake && !self.episode.feinted && waited > 0.3 * style.patience_s {
+        } else if style.fake && !self.episode.feinted && waited > 0.3 * style.patience_s * self.tr.patience_scale {
             let side = if o.side == 0 { self.rng.random_range(1..SIDES) } else { opposite_side(o.side) };
             let t = self.reach(own, self.hover_tip(side, 0.03), 0.1, true);
             let sell = self.rng.random_range(0.15..0.3);

@@ -165,9 +165,15 @@ pub enum PopulationError {
 /// - `fatigue_per_game`, uniform(0.005, 0.02), and `min_vigour`, fixed 0.8: peak speed lost per
 ///   game played in a session, and the floor; centred on [`crate::attackers::HumanMotion`]'s 1 %
 ///   per game (an assumption there too).
+/// - `patience_scale`, fixed 1: how long the person waits for an opening before it strikes
+///   anyway, as a multiple of each tactic's patience (the tactics' patience is ours, 0.4–1.2 s;
+///   scaled further by 1.5 − aggression): the tempo of play. Ours; `fencing calibrate-person`
+///   fits it.
 /// - `belief_offset_sd_m`, fixed 0.058 m: the sd, per axis, of the error of the person's first
 ///   guess of the (invisible) target centre, i.e. an rms error of 0.10 m (0.058·√3). Ours: the
-///   seed's participants could not see the target and found it from the tones.
+///   seed's participants could not see the target and found it from the tones (after 5 minutes
+///   with them; the seed says nothing of what they knew then). `fencing calibrate-person` fits
+///   it.
 /// - `robot_speed_prior_mps`, uniform(1.0, 2.5) m/s: the person's first guess of how fast the
 ///   robot's bat can move, then learned from what it sees. Ours, around the PR2 gripper's
 ///   ~2 m/s (see [`crate::ActionScale::DEFENDER`]).
@@ -217,6 +223,9 @@ pub struct PersonPopulation {
     pub hold_prior_s: Dist,
     /// Starting value of each tactic, points per second.
     pub tactic_prior_points_per_s: Dist,
+    /// How long the person waits for an opening before striking anyway, as a multiple of each
+    /// tactic's patience.
+    pub patience_scale: Dist,
 }
 
 impl Default for PersonPopulation {
@@ -241,6 +250,7 @@ impl Default for PersonPopulation {
             robot_speed_memory_s: Fixed { value: 1.0 },
             hold_prior_s: Uniform { lo: 0.3, hi: 1.5 },
             tactic_prior_points_per_s: Uniform { lo: 0.0, hi: 5.0 },
+            patience_scale: Fixed { value: 1.0 },
         }
     }
 }
@@ -280,6 +290,7 @@ impl PersonPopulation {
         self.robot_speed_memory_s.check("robot_speed_memory_s", 0.01, 100.0)?;
         self.hold_prior_s.check("hold_prior_s", 0.05, 3.0)?;
         self.tactic_prior_points_per_s.check("tactic_prior_points_per_s", -100.0, 100.0)?;
+        self.patience_scale.check("patience_scale", 0.05, 5.0)?;
         Ok(())
     }
 
@@ -329,6 +340,8 @@ impl PersonPopulation {
         for v in &mut tactic_prior_points_per_s {
             *v = self.tactic_prior_points_per_s.sample(r);
         }
+        // Drawn last, so that adding it left every earlier trait of a seed as it was.
+        let patience_scale = self.patience_scale.sample(r);
         PersonTraits {
             seed,
             visual_delay_s,
@@ -349,6 +362,7 @@ impl PersonPopulation {
             robot_speed_memory_s,
             hold_prior_s,
             tactic_prior_points_per_s,
+            patience_scale,
         }
     }
 }
@@ -395,4 +409,6 @@ pub struct PersonTraits {
     pub hold_prior_s: f32,
     /// Starting value of each tactic (in [`super::Tactic::ALL`] order), points per second.
     pub tactic_prior_points_per_s: [f32; super::tactics::TACTICS],
+    /// Patience for an opening, as a multiple of each tactic's.
+    pub patience_scale: f32,
 }
