@@ -521,7 +521,7 @@ mod tests {
 
     #[test]
     fn the_points_round_trip_through_a_population() {
-        let x: Vec<f64> = (0..FIT_PARAMETERS.len()).map(|i| 0.05 + 0.08 * i as f64).collect();
+        let x: Vec<f64> = (0..FIT_PARAMETERS.len()).map(|i| 0.05 + 0.9 * i as f64 / FIT_PARAMETERS.len() as f64).collect();
         let p = population_at(&PersonPopulation::default(), &x);
         p.validate().expect("every point of the cube is a valid population");
         let back = point_of(&p);
