@@ -117,7 +117,11 @@ fn run(stretches: &[(Stretch, u16)]) -> Result<(u64, DefenderArm), TestCaseError
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 12, max_shrink_iters: 16, .. ProptestConfig::default() })]
+    // 12 cases in CI; a longer search outside it with proptest's own PROPTEST_CASES, e.g.
+    // `PROPTEST_CASES=1000 cargo test -p fencing-runtime --test robot_safety` (about 2.5 min in
+    // the dev profile). Every failure found is kept in robot_safety.proptest-regressions and
+    // replayed first on every run.
+    #![proptest_config(ProptestConfig { cases: if std::env::var_os("PROPTEST_CASES").is_some() { ProptestConfig::default().cases } else { 12 }, max_shrink_iters: 16, .. ProptestConfig::default() })]
 
     #[test]
     fn random_extreme_and_non_finite_actions_never_break_a_limit(stretches in prop::collection::vec(stretch(), 15..40)) {
