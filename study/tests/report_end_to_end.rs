@@ -303,6 +303,22 @@ fn a_synthetic_study_is_reported_end_to_end() {
         "RM ANOVA across policies F",
     );
 
+    // Policies × game positions on the positions' means: the design of the seed's F, df (3, 12).
+    let by_position: Vec<Vec<f64>> = (1..=5)
+        .map(|pos| {
+            policies
+                .iter()
+                .map(|p| mean(&games.iter().filter(|g| g.1 == *p && g.2 == pos).map(|g| g.3).collect::<Vec<_>>()).unwrap())
+                .collect()
+        })
+        .collect();
+    let rm = repeated_measures_anova(&by_position).unwrap();
+    let reported = &s1["rm_anova_policies_by_position"]["value"];
+    close(rm.f, &reported["f"], "RM ANOVA policies x positions F");
+    close(rm.p, &reported["p"], "RM ANOVA policies x positions p");
+    assert_eq!((reported["df_levels"].as_u64(), reported["df_error"].as_u64()), (Some(3), Some(12)));
+    assert_eq!(s1["positions_blocked"], 5);
+
     // Score variance against max and mean.
     let mut per: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
     for g in &games {

@@ -263,6 +263,14 @@ pub struct StudyOne {
     /// Repeated-measures ANOVA, participants × policies (mean score per policy).
     pub rm_anova_policies: Outcome<RepeatedMeasuresAnova>,
     pub rm_policy_subjects: usize,
+    /// Repeated-measures ANOVA of the policies with the game positions as the blocks, on each
+    /// position's mean score (Fig. 4.5 c's points): df (policies − 1, (policies − 1)(positions
+    /// − 1)), (3, 12) for study one. The seed's "ANOVA F = 1.51, p = 0.26" across the four
+    /// policies fits this design's df, not the participants' ((3, 60) one-way, (3, 45)
+    /// repeated): P(F(3, 12) > 1.51) = 0.262, P(F(3, 45) > 1.51) = 0.225 (scipy.stats.f.sf).
+    pub rm_anova_policies_by_position: Outcome<RepeatedMeasuresAnova>,
+    /// Game positions every policy has a mean for (the blocks of the test above).
+    pub positions_blocked: usize,
     pub spread: Vec<ParticipantSpread>,
     pub variance_vs_max: Outcome<Pearson>,
     pub variance_vs_mean: Outcome<Pearson>,
@@ -613,6 +621,18 @@ pub fn analyse(p: &Prepared<'_>, data: &StudyData, exclusions: &mut Vec<Exclusio
         })
         .collect();
 
+    // Policies × game positions on the positions' means (the design of the seed's F): only
+    // positions that every policy has.
+    let position_rows: Vec<Vec<f64>> = positions
+        .iter()
+        .filter_map(|&pos| {
+            scores
+                .iter()
+                .map(|s: &PolicyScores| s.positions.iter().find(|x| x.position == pos).map(|x| x.mean))
+                .collect::<Option<Vec<f64>>>()
+        })
+        .collect();
+
     // Score variance against max and mean (Fig. 4.5 a).
     let mut spread = Vec::new();
     for who in &p.participants {
@@ -653,6 +673,8 @@ pub fn analyse(p: &Prepared<'_>, data: &StudyData, exclusions: &mut Vec<Exclusio
         anova_policies: outcome(one_way_anova(&policy_groups)),
         rm_policy_subjects: rm_rows.len(),
         rm_anova_policies: outcome(repeated_measures_anova(&rm_rows)),
+        positions_blocked: position_rows.len(),
+        rm_anova_policies_by_position: outcome(repeated_measures_anova(&position_rows)),
         spread,
         variance_vs_max: outcome(pearson(&variances, &maxes)),
         variance_vs_mean: outcome(pearson(&variances, &means)),

@@ -398,6 +398,13 @@ pub fn study_one(s: &StudyOne) -> Vec<Table> {
     ];
     r.extend(rm_cells(&s.rm_anova_policies));
     rows.push(r);
+    let mut r = vec![
+        Cell::t("all policies"),
+        Cell::t("repeated-measures ANOVA, game positions x policies (the positions' mean scores, Fig. 4.5 c's points; n = positions): the design whose df the seed's F = 1.51, p = 0.26 fits"),
+        Cell::Int(s.positions_blocked as i64),
+    ];
+    r.extend(rm_cells(&s.rm_anova_policies_by_position));
+    rows.push(r);
     out.push(table(
         n("score_anovas"),
         "Learning: ANOVAs of the scores (n = games, or participants for the policy and repeated-measures tests)",
