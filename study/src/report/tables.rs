@@ -384,27 +384,18 @@ pub fn study_one(s: &StudyOne) -> Vec<Table> {
         r.extend(rm_cells(&p.rm_anova_positions));
         rows.push(r);
     }
-    let mut r = vec![
-        Cell::t("all policies"),
-        Cell::t("one-way ANOVA across policies (participants' mean scores)"),
-        Cell::Int(s.participants as i64),
+    let across_policies = [
+        ("one-way ANOVA across policies (participants' mean scores)", s.participants, anova_cells(&s.anova_policies)),
+        ("repeated-measures ANOVA, participants x policies (mean scores)", s.rm_policy_subjects, rm_cells(&s.rm_anova_policies)),
+        (
+            "repeated-measures ANOVA, game positions x policies (the positions' mean scores, Fig. 4.5 c's points; n = positions): the design whose df the seed's F = 1.51, p = 0.26 fits",
+            s.positions_blocked,
+            rm_cells(&s.rm_anova_policies_by_position),
+        ),
     ];
-    r.extend(anova_cells(&s.anova_policies));
-    rows.push(r);
-    let mut r = vec![
-        Cell::t("all policies"),
-        Cell::t("repeated-measures ANOVA, participants x policies (mean scores)"),
-        Cell::Int(s.rm_policy_subjects as i64),
-    ];
-    r.extend(rm_cells(&s.rm_anova_policies));
-    rows.push(r);
-    let mut r = vec![
-        Cell::t("all policies"),
-        Cell::t("repeated-measures ANOVA, game positions x policies (the positions' mean scores, Fig. 4.5 c's points; n = positions): the design whose df the seed's F = 1.51, p = 0.26 fits"),
-        Cell::Int(s.positions_blocked as i64),
-    ];
-    r.extend(rm_cells(&s.rm_anova_policies_by_position));
-    rows.push(r);
+    for (test, n, cells) in across_policies {
+        rows.push([Cell::t("all policies"), Cell::t(test), Cell::Int(n as i64)].into_iter().chain(cells).collect());
+    }
     out.push(table(
         n("score_anovas"),
         "Learning: ANOVAs of the scores (n = games, or participants for the policy and repeated-measures tests)",
