@@ -8,9 +8,10 @@
 //! times, Fitts' law, motor noise, the decision interval) stay where their sources put them; the
 //! fit moves only the ranges the project had to guess ([`FIT_PARAMETERS`]: peak speed,
 //! aggression, exploration, learning rate, the first planned hold, fatigue, how well the person
-//! knows the target at the start, its patience for an opening). Each is a uniform range `[lo, lo + span]` (fatigue:
-//! `[c/2, 3c/2]`; the first guess's sd and the patience: one value each), and the search runs on a unit cube mapped
-//! linearly onto the bounds written beside each parameter.
+//! knows the target at the start, its patience for an opening). Each is a uniform range
+//! `[lo, lo + span]` (fatigue: `[c/2, 3c/2]`; the first guess's sd and the patience: one value
+//! each), and the search runs on a unit cube mapped linearly onto the bounds written beside
+//! each parameter.
 //!
 //! **The targets** are study two's published figures against the heuristic ([`STUDY_TWO`]: 10
 //! participants × 10 games, per-game mean 383.5, max 929, min −291, the score's regression on
@@ -253,9 +254,9 @@ pub struct FitParameter {
 /// the fit set it to 0; the belief now converges, `belief.rs`.)
 ///
 /// `patience_scale.value` is the tempo: how long a person waits for an opening before striking
-/// anyway, as a multiple of the tactics' own (guessed) patience. Traced against the heuristic,
-/// the shipped persons spent 12.7 s of a 20 s game waiting for an opening, and struck 4 times a
-/// game.
+/// anyway, as a multiple of the tactics' own (guessed) patience. Traced against the heuristic
+/// (`examples/person_trace.rs`), the persons of the previous fit spent 12.7 s of a 20 s game
+/// waiting for an opening and entered the target about 4 times a game.
 pub const FIT_PARAMETERS: [FitParameter; 13] = [
     FitParameter { name: "peak_speed_mps.lo", lo: 1.0, hi: 3.0 },
     FitParameter { name: "peak_speed_mps.span", lo: 0.0, hi: 2.0 },

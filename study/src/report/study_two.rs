@@ -109,10 +109,24 @@ pub fn analyse(p: &Prepared<'_>, data: &StudyData, exclusions: &mut Vec<Exclusio
     // Signed by role, not by order: a is the baseline (the heuristic, where the study has it)
     // and b the learned policy, so every difference reads baseline − RL as the seed's Table 4.3
     // does, whichever policy the counterbalancing put first in the data.
-    let (pa, pb) = match p.policies.iter().position(|x| x == BASELINE_POLICY) {
-        Some(i) => (p.policies[i].clone(), p.policies.iter().find(|x| *x != BASELINE_POLICY).cloned().unwrap_or_default()),
-        None => (p.policies.first().cloned().unwrap_or_default(), p.policies.get(1).cloned().unwrap_or_default()),
-    };
+    // A study two whose data hold fewer than two policies has no comparison: the missing side
+    // is named as missing (its tests come out undefined, for want of pairs) and the report says
+    // why among the exclusions, rather than comparing against an empty name.
+    let baseline_first = p.policies.iter().position(|x| x == BASELINE_POLICY).unwrap_or(0);
+    let mut ordered = p.policies.get(baseline_first).into_iter().chain(p.policies.iter().enumerate().filter(|(i, _)| *i != baseline_first).map(|(_, x)| x));
+    const MISSING: &str = "(no second policy in the data)";
+    let pa = ordered.next().cloned().unwrap_or_else(|| MISSING.to_owned());
+    let pb = ordered.next().cloned().unwrap_or_else(|| MISSING.to_owned());
+    if p.policies.len() != 2 {
+        exclusions.push(Exclusion {
+            study: p.name.clone(),
+            participant: String::new(),
+            what: "study".into(),
+            action: "kept (noted)".into(),
+            analyses: "Table 4.3's paired comparisons and the intelligence shares".into(),
+            reason: format!("a study two compares two policies; the data hold {}: {:?}", p.policies.len(), p.policies),
+        });
+    }
     let mut tam = Vec::new();
     for (code, name) in TAM_ITEMS {
         let item = format!("tam.{code}");

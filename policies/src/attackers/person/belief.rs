@@ -15,9 +15,10 @@
 //!   points; the belief moves away from them, to a radius beyond. This counts in an attack that
 //!   then heard a tone too: a strike passes through the silent near side of a belief that sits
 //!   too close to the person before it hears the tone deeper in, and with only the tones
-//!   counted once any sounded, nothing ever pushed such a belief back (beliefs drifted 3–7 cm
-//!   toward the person over ten games, all of them the same way: every entry side lies on the
-//!   person's half). The two constraints are met together (alternating projections).
+//!   counted once any sounded, nothing ever pushed such a belief back (with the tones already
+//!   judged against the right radius, beliefs still drifted 3–5 cm toward the person over ten
+//!   games, all the same way: every entry side lies on the person's half). The two constraints
+//!   are met together (alternating projections).
 //! - **miss** (no tone at all in an attack): the next aim is spread wider (a search that widens
 //!   with each consecutive miss).
 
