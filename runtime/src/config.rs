@@ -37,7 +37,25 @@ pub enum ConfigError {
 
 fn load<T: DeserializeOwned>(path: &Path) -> Result<T, ConfigError> {
     let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read { path: path.to_owned(), source })?;
-    toml::from_str(&text).map_err(|e| ConfigError::Parse { path: path.to_owned(), message: e.to_string().trim_end().to_owned() })
+    parse(&text, path)
+}
+
+fn parse<T: DeserializeOwned>(text: &str, path: &Path) -> Result<T, ConfigError> {
+    toml::from_str(text).map_err(|e| ConfigError::Parse { path: path.to_owned(), message: e.to_string().trim_end().to_owned() })
+}
+
+/// The arena from a TOML file's text (`path` names it in errors), validated.
+pub fn parse_arena(text: &str, path: &Path) -> Result<Arena, ConfigError> {
+    let arena: Arena = parse(text, path)?;
+    arena.validate().map_err(|e| ConfigError::Invalid { path: path.to_owned(), message: e.to_string() })?;
+    Ok(arena)
+}
+
+/// The rules from a TOML file's text (`path` names it in errors), validated.
+pub fn parse_rules(text: &str, path: &Path) -> Result<Rules, ConfigError> {
+    let rules: Rules = parse(text, path)?;
+    rules.validate().map_err(|e| ConfigError::Invalid { path: path.to_owned(), message: e.to_string() })?;
+    Ok(rules)
 }
 
 /// The arena from a TOML file, or the default when `path` is `None`; validated either way.

@@ -158,12 +158,18 @@ fn shape_of(vi: &pb::ValueInfoProto) -> Option<(i32, Vec<String>)> {
 
 /// Read and check an ONNX policy file's contract without building a plan.
 pub fn read_metadata(path: &Path) -> Result<(OnnxMetadata, pb::ModelProto), OnnxError> {
+    let bytes = std::fs::read(path).map_err(|e| OnnxError::Read { path: path.to_owned(), message: e.to_string() })?;
+    read_metadata_bytes(&bytes, path)
+}
+
+/// [`read_metadata`] of a file's bytes; `path` names it in errors (and gives the policy's name
+/// when the metadata has none).
+pub fn read_metadata_bytes(bytes: &[u8], path: &Path) -> Result<(OnnxMetadata, pb::ModelProto), OnnxError> {
     let p = || path.to_owned();
-    let bytes = std::fs::read(path).map_err(|e| OnnxError::Read { path: p(), message: e.to_string() })?;
     if bytes.is_empty() {
         return Err(OnnxError::Empty { path: p() });
     }
-    let proto = onnx().proto_model_for_read(&mut &bytes[..]).map_err(|e| OnnxError::Decode { path: p(), message: format!("{e:#}") })?;
+    let proto = onnx().proto_model_for_read(&mut &*bytes).map_err(|e| OnnxError::Decode { path: p(), message: format!("{e:#}") })?;
     let graph = proto.graph.as_ref().ok_or_else(|| OnnxError::Decode { path: p(), message: "the model has no graph".into() })?;
     let contract = |what: &'static str, expected: String, found: String| OnnxError::Contract { path: p(), what, expected, found };
 
@@ -239,7 +245,13 @@ pub fn read_metadata(path: &Path) -> Result<(OnnxMetadata, pb::ModelProto), Onnx
 impl OnnxPolicy {
     /// Load, check and optimise an ONNX policy.
     pub fn load(path: &Path) -> Result<Self, OnnxError> {
-        let (metadata, proto) = read_metadata(path)?;
+        let bytes = std::fs::read(path).map_err(|e| OnnxError::Read { path: path.to_owned(), message: e.to_string() })?;
+        Self::from_bytes(&bytes, path)
+    }
+
+    /// [`OnnxPolicy::load`] of a file's bytes; `path` names it in errors.
+    pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Self, OnnxError> {
+        let (metadata, proto) = read_metadata_bytes(bytes, path)?;
         let plan_error = |e: TractError| OnnxError::Plan { path: path.to_owned(), message: format!("{e:#}") };
         let plan = onnx()
             .model_for_proto_model(&proto)

@@ -222,7 +222,13 @@ pub fn read_commands(path: &Path) -> Result<Vec<Command>, String> {
 
 /// Read a recording.
 pub fn read_recording(path: &Path) -> Result<Recording, String> {
-    let mut table = Table::open(path).map_err(err)?;
+    let file = std::fs::File::open(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    read_recording_from(std::io::BufReader::new(file), path)
+}
+
+/// Read a recording from `input`; `path` names it in errors.
+pub fn read_recording_from(input: impl std::io::Read, path: &Path) -> Result<Recording, String> {
+    let mut table = Table::from_reader(input, path).map_err(err)?;
     let cmd = table.columns(COMMAND_COLUMNS).map_err(err)?;
     let q = table.columns(POSITION_COLUMNS).map_err(err)?;
     let qd = table.columns(VELOCITY_COLUMNS).map_err(err)?;

@@ -563,7 +563,8 @@ async fn participant_page(State(s): State<AppState>, Path(key): Path<String>) ->
 }
 
 /// An HTML form body as [`FormAnswers`]; repeated keys (a checklist's ticks) keep every value.
-fn parse_form(body: &[u8]) -> (Option<String>, FormAnswers) {
+/// The questionnaire's id is the `_questionnaire` field, if the form has one.
+pub fn parse_form(body: &[u8]) -> (Option<String>, FormAnswers) {
     let mut form = FormAnswers::new();
     let mut questionnaire = None;
     for (k, v) in form_urlencoded::parse(body) {

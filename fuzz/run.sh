@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# Run fuzz targets with libFuzzer (cargo-fuzz), each for SECONDS, and print one JSON line per
+# target: executions, rate, corpus grown, crashes.
+#
+#   fuzz/run.sh [SECONDS] [TARGET...]      # default: 600 s each, every target
+#   fuzz/run.sh 5                          # CI's smoke run: 5 s each
+#
+# Needs the nightly toolchain and cargo-fuzz (`rustup toolchain install nightly`,
+# `cargo install cargo-fuzz --locked`); it installs cargo-fuzz itself if missing.
+#
+# Built without a sanitizer (-s none) and with debug assertions and overflow checks (-a): the
+# readers are safe Rust, so AddressSanitizer could only find faults in unsafe code, of which
+# the fuzzed paths have one bounded read (fuzz/src/lib.rs) while it would slow every execution
+# about 2x and need a second instrumented build; what the targets look for is panics (overflow,
+# indexing, failed invariants), hangs (-timeout) and runaway memory (-rss_limit_mb). The
+# workspace's release profile is used without LTO (link time of ten binaries).
+#
+# The grown corpus goes to $FUZZ_WORK/<target> (default target/fuzz-corpus, not committed); the
+# committed seeds (fuzz/corpus/<target>) are read, never written. A crash's input is written to
+# fuzz/artifacts/<target>/; the script exits 1 if any target crashed. Copy a crash's input to
+# fuzz/regressions/<target>/ once it is fixed: `cargo test -p fencing-fuzz` replays it.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+secs=${1:-600}
+shift || true
+if ! cargo +nightly --version >/dev/null 2>&1; then echo "fuzz/run.sh: needs the nightly toolchain (rustup toolchain install nightly)" >&2; exit 2; fi
+if ! cargo fuzz --version >/dev/null 2>&1; then cargo install cargo-fuzz --locked --quiet; fi
+targets=("$@")
+if [[ ${#targets[@]} -eq 0 ]]; then mapfile -t targets < <(cargo +nightly fuzz list); fi
+work=${FUZZ_WORK:-target/fuzz-corpus}
+export CARGO_PROFILE_RELEASE_LTO=false CARGO_PROFILE_RELEASE_CODEGEN_UNITS=16 CARGO_PROFILE_RELEASE_DEBUG=false
+flags=(--features libfuzzer -s none -a -O)
+cargo +nightly fuzz build "${flags[@]}" >&2
+status=0
+for t in "${targets[@]}"; do
+  mkdir -p "$work/$t" "fuzz/artifacts/$t"
+  log="$work/$t.log"
+  before=$(find "fuzz/artifacts/$t" -type f | wc -l)
+  set +e
+  cargo +nightly fuzz run "${flags[@]}" "$t" "$work/$t" "fuzz/corpus/$t" -- \
+    -max_total_time="$secs" -timeout=10 -rss_limit_mb=4096 -max_len=65536 -print_final_stats=1 >"$log" 2>&1
+  rc=$?
+  set -e
+  crashes=$(( $(find "fuzz/artifacts/$t" -type f | wc -l) - before ))
+  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)
+  rate=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)
+  corpus=$(find "$work/$t" -type f | wc -l)
+  echo "{\"target\":\"$t\",\"seconds\":$secs,\"executions\":${execs:-0},\"executions_per_s\":${rate:-0},\"corpus\":$corpus,\"crashes\":$crashes,\"exit\":$rc}"
+  if [[ $rc -ne 0 || $crashes -gt 0 ]]; then status=1; tail -n 30 "$log" >&2; fi
+done
+exit $status
