@@ -44,7 +44,7 @@ sep=$'\n==> ' # fencing_fuzz::FILE_SEPARATOR
 cp study/protocols/*.toml "$out/protocol_toml/"
 
 # Configurations: the selector byte (0 arena, 1 rules, 2 arm parameters, 3 person population,
-# 4 participant population), then the file. Arena and rules are Arena::default() and
+# 4 participant population, 5 policy library manifest), then the file. Arena and rules are Arena::default() and
 # Rules::default() as TOML (fuzz/seeds/).
 cat_with() { printf "\\x$(printf %02x "$1")"; cat "$2"; }
 cat_with 0 fuzz/seeds/arena.toml > "$out/config_toml/arena.toml"
@@ -52,6 +52,7 @@ cat_with 1 fuzz/seeds/rules.toml > "$out/config_toml/rules.toml"
 cat_with 2 runtime/calibration/sysid/mujoco/fitted.toml > "$out/config_toml/arm-params.toml"
 cat_with 3 policies/library/person-population.toml > "$out/config_toml/person-population.toml"
 cat_with 4 study/calibration/participant-population.toml > "$out/config_toml/participant-population.toml"
+cat_with 5 policies/library/manifest.toml > "$out/config_toml/library-manifest.toml"
 
 # Heart-rate packets: uint8 rate; uint16 rate with contact; energy and two RR intervals.
 printf '\x00\x48' > "$out/heart_rate_packet/uint8.bin"

@@ -132,12 +132,13 @@ pub fn protocol_toml(data: &[u8]) -> bool {
 }
 
 /// The other TOML configurations: the first byte picks arena, rules, arm parameters, person
-/// population or participant population; the rest is the file's text.
+/// population, participant population or policy library manifest; the rest is the file's text.
+/// A manifest's policies are then made from the shipped library's folder, as `--library` does.
 pub fn config_toml(data: &[u8]) -> bool {
     let Some((&which, rest)) = data.split_first() else { return false };
     let Ok(text) = std::str::from_utf8(rest) else { return false };
     let path = Path::new("fuzz/config.toml");
-    match which % 5 {
+    match which % 6 {
         0 => fencing_runtime::config::parse_arena(text, path).is_ok(),
         1 => fencing_runtime::config::parse_rules(text, path).is_ok(),
         2 => {
@@ -155,7 +156,16 @@ pub fn config_toml(data: &[u8]) -> bool {
             }
             true
         }
-        _ => fencing_study::synthetic::ParticipantPopulation::parse(text, path).is_ok(),
+        4 => fencing_study::synthetic::ParticipantPopulation::parse(text, path).is_ok(),
+        _ => {
+            let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../policies/library");
+            let Ok(library) = Library::parse(text, path, Some(dir)) else { return false };
+            let arena = Arena::default();
+            for e in library.entries() {
+                let _ = library.instantiate(&e.name, e.role, &arena, 0.01);
+            }
+            true
+        }
     }
 }
 

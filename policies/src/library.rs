@@ -149,7 +149,9 @@ impl Library {
         Self::parse(&text, &path, Some(dir.to_owned()))
     }
 
-    fn parse(text: &str, path: &Path, dir: Option<PathBuf>) -> Result<Library, LibraryError> {
+    /// A library from a manifest's text; `path` names it in errors, and its ONNX files are in
+    /// `dir` (the current directory when `None`).
+    pub fn parse(text: &str, path: &Path, dir: Option<PathBuf>) -> Result<Library, LibraryError> {
         let manifest: Manifest = toml::from_str(text).map_err(|e| LibraryError::Parse { path: path.to_owned(), message: e.to_string().trim_end().to_owned() })?;
         let entry_error = |name: &str, reason: String| LibraryError::Entry { path: path.to_owned(), name: name.to_owned(), reason };
         let mut seen = std::collections::HashSet::new();
@@ -168,8 +170,13 @@ impl Library {
                     }
                 }
                 EntryKind::Onnx => {
-                    if e.file.is_none() || e.sha256.is_none() {
+                    let (Some(file), Some(_)) = (&e.file, &e.sha256) else {
                         return Err(entry_error(&e.name, "an onnx entry needs `file` and `sha256`".into()));
+                    };
+                    // A file of the library's own folder: an absolute path or `..` could name
+                    // any file, a device (`/dev/zero` is read without end) or a FIFO that blocks.
+                    if !Path::new(file).components().all(|c| matches!(c, std::path::Component::Normal(_))) {
+                        return Err(entry_error(&e.name, format!("`file = {file:?}` must be a path inside the library's folder (no `..`, not absolute)")));
                     }
                 }
             }

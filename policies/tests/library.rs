@@ -74,3 +74,16 @@ fn malformed_manifests_are_refused() {
     let e = library_with(dir.path(), &one.replace("role = \"defender\"", "role = \"goalie\"")).unwrap_err();
     assert!(e.contains("manifest.toml") && e.contains("line"), "{e}");
 }
+
+#[test]
+fn an_onnx_entry_must_name_a_file_inside_the_library_folder() {
+    // `/dev/zero` would be read without end, a FIFO would block the command: refused at load.
+    let dir = tempfile::tempdir().unwrap();
+    for file in ["/dev/zero", "../net.onnx", "sub/../../net.onnx"] {
+        let manifest = format!("[[policy]]\nname = \"net\"\nrole = \"defender\"\nkind = \"onnx\"\nfile = \"{file}\"\nsha256 = \"{}\"\nstyle = \"test\"\nprovenance = \"fixture\"\n", "0".repeat(64));
+        let e = library_with(dir.path(), &manifest).err().unwrap_or_else(|| panic!("{file} accepted"));
+        assert!(e.contains("manifest.toml") && e.contains("net") && e.contains("inside the library"), "{e}");
+    }
+    let manifest = format!("[[policy]]\nname = \"net\"\nrole = \"defender\"\nkind = \"onnx\"\nfile = \"sub/net.onnx\"\nsha256 = \"{}\"\nstyle = \"test\"\nprovenance = \"fixture\"\n", "0".repeat(64));
+    assert!(library_with(dir.path(), &manifest).is_ok(), "a file in a subfolder is the library's own");
+}

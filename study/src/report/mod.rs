@@ -9,8 +9,9 @@
 //!
 //! - `report.html`: one self-contained page, figures as inline SVG drawn with plotters;
 //! - `summary.json`: every number of the report, in the analyses' structure (a statistic that
-//!   is undefined for the data, as scipy's nan, is `null`; a test that could not be run has
-//!   `value: null` and `undefined: "why"`);
+//!   is undefined for the data, as scipy's nan, is `null`; an infinite one is the string `"inf"`
+//!   or `"-inf"`, [`json`]; a test that could not be run has `value: null` and
+//!   `undefined: "why"`);
 //! - `tables/*.csv`: each table of the report.
 //!
 //! A progress line goes to stderr while it runs. [`report_bench`] times it.
@@ -18,6 +19,7 @@
 pub mod bench;
 pub mod data;
 pub mod features;
+pub mod json;
 pub mod figures;
 pub mod html;
 pub mod markup;
@@ -290,17 +292,16 @@ pub fn report_with(
     let html_path = out_dir.join("report.html");
     write(&html_path, html.as_bytes())?;
 
+    let json_path = out_dir.join("summary.json");
+    let json_error = |e: serde_json::Error| ReportError::Write { path: json_path.clone(), reason: e.to_string() };
     let json_studies: Vec<serde_json::Value> = studies
         .iter()
         .map(|s| match s {
-            StudyReport::One { summary, .. } => {
-                serde_json::json!({"kind": "study_one", "analyses": summary})
-            }
-            StudyReport::Two { summary, .. } => {
-                serde_json::json!({"kind": "study_two", "analyses": summary})
-            }
+            StudyReport::One { summary, .. } => json::to_value(summary).map(|a| serde_json::json!({"kind": "study_one", "analyses": a})),
+            StudyReport::Two { summary, .. } => json::to_value(summary).map(|a| serde_json::json!({"kind": "study_two", "analyses": a})),
         })
-        .collect();
+        .collect::<Result<_, _>>()
+        .map_err(json_error)?;
     let summary = serde_json::json!({
         "generator": "fencing-study report",
         "input": label,
@@ -319,11 +320,7 @@ pub fn report_with(
         "studies": json_studies,
         "tables": table_paths.iter().map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned())).collect::<Vec<_>>(),
     });
-    let json_path = out_dir.join("summary.json");
-    let text = serde_json::to_string_pretty(&summary).map_err(|e| ReportError::Write {
-        path: json_path.clone(),
-        reason: e.to_string(),
-    })?;
+    let text = serde_json::to_string_pretty(&summary).map_err(json_error)?;
     write(&json_path, text.as_bytes())?;
     say("done");
     if progress {
