@@ -5,8 +5,12 @@
 #   fuzz/run.sh [SECONDS] [TARGET...]      # default: 600 s each, every target
 #   fuzz/run.sh 5                          # CI's smoke run: 5 s each
 #
-# Needs the nightly toolchain and cargo-fuzz (`rustup toolchain install nightly`,
-# `cargo install cargo-fuzz --locked`); it installs cargo-fuzz itself if missing.
+# Needs cargo-fuzz (installed from crates.io if missing) and a toolchain that takes libFuzzer's
+# flags: nightly if rustup has it; otherwise the stable toolchain with RUSTC_BOOTSTRAP=1 (the
+# flags used, sancov passes and `--cfg fuzzing`, need no sanitizer runtime), so that CI needs
+# nothing it cannot fetch from the registries.
+#
+# libFuzzer's seed is $FUZZ_SEED (default 1), printed with the figures: a run is repeatable.
 #
 # Built without a sanitizer (-s none) and with debug assertions and overflow checks (-a): the
 # readers are safe Rust, so AddressSanitizer could only find faults in unsafe code, of which
@@ -23,29 +27,37 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 secs=${1:-600}
 shift || true
-if ! cargo +nightly --version >/dev/null 2>&1; then echo "fuzz/run.sh: needs the nightly toolchain (rustup toolchain install nightly)" >&2; exit 2; fi
+if cargo +nightly --version >/dev/null 2>&1; then
+  toolchain=nightly
+  fuzz() { cargo +nightly fuzz "$@"; }
+else
+  toolchain="$(rustc --version | cut -d' ' -f2) with RUSTC_BOOTSTRAP=1"
+  fuzz() { RUSTC_BOOTSTRAP=1 cargo fuzz "$@"; }
+fi
 if ! cargo fuzz --version >/dev/null 2>&1; then cargo install cargo-fuzz --locked --quiet; fi
+seed=${FUZZ_SEED:-1}
 targets=("$@")
-if [[ ${#targets[@]} -eq 0 ]]; then mapfile -t targets < <(cargo +nightly fuzz list); fi
+if [[ ${#targets[@]} -eq 0 ]]; then mapfile -t targets < <(fuzz list); fi
 work=${FUZZ_WORK:-target/fuzz-corpus}
 export CARGO_PROFILE_RELEASE_LTO=false CARGO_PROFILE_RELEASE_CODEGEN_UNITS=16 CARGO_PROFILE_RELEASE_DEBUG=false
 flags=(--features libfuzzer -s none -a -O)
-cargo +nightly fuzz build "${flags[@]}" >&2
+echo "fuzz/run.sh: ${#targets[@]} targets, ${secs} s each, seed $seed, toolchain $toolchain" >&2
+fuzz build "${flags[@]}" >&2
 status=0
 for t in "${targets[@]}"; do
   mkdir -p "$work/$t" "fuzz/artifacts/$t"
   log="$work/$t.log"
   before=$(find "fuzz/artifacts/$t" -type f | wc -l)
   set +e
-  cargo +nightly fuzz run "${flags[@]}" "$t" "$work/$t" "fuzz/corpus/$t" -- \
-    -max_total_time="$secs" -timeout=10 -rss_limit_mb=4096 -max_len=65536 -print_final_stats=1 >"$log" 2>&1
+  fuzz run "${flags[@]}" "$t" "$work/$t" "fuzz/corpus/$t" -- \
+    -max_total_time="$secs" -seed="$seed" -timeout=10 -rss_limit_mb=4096 -max_len=65536 -print_final_stats=1 >"$log" 2>&1
   rc=$?
   set -e
   crashes=$(( $(find "fuzz/artifacts/$t" -type f | wc -l) - before ))
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)
   rate=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)
   corpus=$(find "$work/$t" -type f | wc -l)
-  echo "{\"target\":\"$t\",\"seconds\":$secs,\"executions\":${execs:-0},\"executions_per_s\":${rate:-0},\"corpus\":$corpus,\"crashes\":$crashes,\"exit\":$rc}"
+  echo "{\"target\":\"$t\",\"seconds\":$secs,\"seed\":$seed,\"executions\":${execs:-0},\"executions_per_s\":${rate:-0},\"corpus\":$corpus,\"crashes\":$crashes,\"exit\":$rc}"
   if [[ $rc -ne 0 || $crashes -gt 0 ]]; then status=1; tail -n 30 "$log" >&2; fi
 done
 exit $status
