@@ -529,7 +529,9 @@ fn a_synthetic_study_is_reported_end_to_end() {
                 close(t.t, &entry["test"]["value"]["t"], "TAM t");
                 close(t.p, &entry["test"]["value"]["p"], "TAM p");
             }
-            Ok(_) => assert!(entry["test"]["value"]["t"].is_null(), "undefined t is null"),
+            // NaN (0/0) is null; an infinite t (no spread of the differences) is "inf"/"-inf".
+            Ok(t) if t.t.is_nan() => assert!(entry["test"]["value"]["t"].is_null(), "undefined t is null"),
+            Ok(t) => assert_eq!(entry["test"]["value"]["t"], if t.t > 0.0 { "inf" } else { "-inf" }, "an infinite t is a string"),
             Err(e) => assert!(entry["test"]["undefined"].is_string(), "{e}"),
         }
     }
@@ -540,6 +542,36 @@ fn a_synthetic_study_is_reported_end_to_end() {
         .map(|v| v.as_u64().unwrap())
         .sum();
     assert_eq!(answered, 10, "every participant answered short question 4");
+
+    // ---- Open answers: every free-text answer of study two's sessions, from the store, each
+    // reason beside the choice it explains.
+    let mut stmt = store
+        .connection()
+        .prepare(
+            "SELECT s.participant_id, a.questionnaire, a.item, a.value_text,
+                    (SELECT c.value_text FROM questionnaire_answers c WHERE c.session_id = a.session_id AND c.questionnaire = a.questionnaire AND c.item = replace(a.item, '.why', '.choice'))
+             FROM questionnaire_answers a JOIN sessions s ON s.id = a.session_id JOIN studies st ON st.id = s.study_id
+             WHERE st.name = 'study-two' AND (a.item = 'sq1.change' OR a.item LIKE 'sq%.why') AND trim(a.value_text) <> ''
+             ORDER BY s.participant_id, a.id",
+        )
+        .unwrap();
+    let stored: Vec<(String, String, String, String, Option<String>)> = stmt
+        .query_map([], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?, r.get(4)?)))
+        .unwrap()
+        .collect::<Result<_, _>>()
+        .unwrap();
+    let listed: Vec<(String, String, String, String, Option<String>)> = s2["open_answers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| {
+            let text = |k: &str| a[k].as_str().unwrap().to_owned();
+            (text("participant"), text("questionnaire"), text("item"), text("text"), a["choice"].as_str().map(str::to_owned))
+        })
+        .collect();
+    assert!(stored.len() >= 10, "each participant wrote at least short question 1: {}", stored.len());
+    assert_eq!(listed, stored, "the open answers are the store's free-text answers");
+    assert!(listed.iter().filter(|a| a.2.ends_with(".why")).all(|a| a.4.is_some()), "every reason has its choice");
 
     // ---- Exclusions, listed with their reasons.
     let ex = summary["exclusions"].as_array().unwrap();
@@ -578,6 +610,10 @@ fn a_synthetic_study_is_reported_end_to_end() {
     assert!(!html.contains("figure not drawn"), "every figure drew");
     assert!(!html.contains("src=\"http"), "self-contained");
     assert!(html.contains("game aborted: watchdog"));
+    // Long tables are collapsed with their CSV linked; short ones are shown.
+    assert!(html.contains("<details class=\"long\"><summary>Open-ended answers"), "the open answers are collapsed");
+    assert!(html.contains("<a href=\"tables/study-two_open_answers.csv\">"), "and link their CSV");
+    assert!(!html.contains("<details class=\"long\"><summary>Game scores per policy"), "a four-row table is not collapsed");
     assert!(result.tables.iter().all(|p| p.exists()));
     assert!(result
         .tables

@@ -8,7 +8,15 @@ use super::markup::escape;
 use super::tables::{fmt_num, Cell, Table};
 use super::{StudyReport, SMOOTHNESS};
 
+/// Tables longer than this are collapsed (`<details>`), so the long per-game, exclusion and
+/// open-answer lists do not fill the first screens; their CSV is linked.
+const COLLAPSE_ROWS: usize = 20;
+
 fn table_html(out: &mut String, t: &Table) {
+    let collapsed = t.rows.len() > COLLAPSE_ROWS;
+    if collapsed {
+        let _ = write!(out, "<details class=\"long\"><summary>{} — {} rows (<a href=\"tables/{}.csv\">tables/{}.csv</a>)</summary>", escape(&t.title), t.rows.len(), escape(&t.name), escape(&t.name));
+    }
     out.push_str("<div class=\"wide\">");
     let _ = write!(out, "<figure class=\"table\" id=\"{}\"><figcaption>{} <span class=\"file\">(tables/{}.csv)</span></figcaption><table><thead><tr>", escape(&t.name), escape(&t.title), escape(&t.name));
     for c in &t.columns {
@@ -36,7 +44,8 @@ fn table_html(out: &mut String, t: &Table) {
             t.columns.len().max(1)
         );
     }
-    out.push_str("</tbody></table></figure></div>\n");
+    out.push_str("</tbody></table></figure></div>");
+    out.push_str(if collapsed { "</details>\n" } else { "\n" });
 }
 
 fn figure(out: &mut String, id: &str, caption: &str, svg: &str) {
@@ -58,6 +67,7 @@ td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}th{background:#f0f0
 td:first-child,th:first-child,th{text-align:left}figure{margin:0 0 1em}figcaption{font-size:13px;color:#444;margin:.3em 0}\
 .file{color:#888;font-size:11px}.note{background:#f8f8f0;border-left:3px solid #cc9;padding:.4em .8em;font-size:13px}\
 .scroll{max-height:420px;overflow:auto}.wide{overflow-x:auto}td.t{text-align:left}\
+details.long{margin:0 0 1em}details.long>summary{font-size:13px;color:#444;cursor:pointer}\
 </style></head><body>\n");
     let _ = writeln!(out, "<h1>Fencing: post-study report</h1><p>Input: <code>{}</code>. Studies: {}. Every number below is in <code>summary.json</code>; every table is also a CSV file in <code>tables/</code>.</p>", escape(input), studies.iter().map(|s| escape(s.name())).collect::<Vec<_>>().join(", "));
     if synthetic.0 > 0 {

@@ -23,6 +23,7 @@ pub mod json;
 pub mod figures;
 pub mod html;
 pub mod markup;
+pub mod open_answers;
 pub mod prepare;
 pub mod study_one;
 pub mod study_two;

@@ -7,6 +7,7 @@ use serde::Serialize;
 
 use super::data::{AnswerRec, StudyData};
 use super::features::{features, FEATURE_NAMES};
+use super::open_answers::{open_answers, OpenAnswer};
 use super::prepare::{Exclusion, Prepared};
 use super::{outcome, Outcome};
 use crate::questionnaire::{adjective_options, OTHERS};
@@ -276,6 +277,8 @@ pub struct StudyOne {
     pub variance_vs_mean: Outcome<Pearson>,
     pub style: Style,
     pub rankings: Outcome<Rankings>,
+    /// Every open-ended answer, per participant (short question 1, the checklists' 'Others').
+    pub open_answers: Vec<OpenAnswer>,
 }
 
 fn by_participant<'a>(answers: &'a [AnswerRec], p: &Prepared<'_>) -> Vec<&'a AnswerRec> {
@@ -680,6 +683,7 @@ pub fn analyse(p: &Prepared<'_>, data: &StudyData, exclusions: &mut Vec<Exclusio
         variance_vs_mean: outcome(pearson(&variances, &means)),
         style,
         rankings,
+        open_answers: open_answers(p, data),
     }
 }
 

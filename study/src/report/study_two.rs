@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 use super::data::{AnswerRec, StudyData};
+use super::open_answers::{open_answers, OpenAnswer};
 use super::prepare::{Exclusion, Prepared};
 use super::study_one::TAM_ITEMS;
 use super::{outcome, Outcome};
@@ -71,6 +72,8 @@ pub struct StudyTwo {
     pub policy_b: String,
     pub tam: Vec<TamComparison>,
     pub short_questions: Vec<ShortQuestion>,
+    /// Every open-ended answer, per participant (short question 1, each short question's reason).
+    pub open_answers: Vec<OpenAnswer>,
 }
 
 pub fn analyse(p: &Prepared<'_>, data: &StudyData, exclusions: &mut Vec<Exclusion>) -> StudyTwo {
@@ -240,5 +243,6 @@ pub fn analyse(p: &Prepared<'_>, data: &StudyData, exclusions: &mut Vec<Exclusio
         policy_b: pb,
         tam,
         short_questions,
+        open_answers: open_answers(p, data),
     }
 }

@@ -5,6 +5,7 @@ use serde::Serialize;
 
 use super::prepare::Exclusion;
 use super::study_one::{StudyOne, HR_GROUPS};
+use super::open_answers::OpenAnswer;
 use super::study_two::StudyTwo;
 use super::Outcome;
 use crate::stats::{OneWayAnova, PairedTTest, Pearson, RepeatedMeasuresAnova};
@@ -613,6 +614,7 @@ pub fn study_one(s: &StudyOne) -> Vec<Table> {
             vec![row],
         ));
     }
+    out.push(open_answers(&n("open_answers"), &s.open_answers));
     out
 }
 
@@ -748,5 +750,28 @@ pub fn study_two(s: &StudyTwo) -> Vec<Table> {
         &["question", "choice", "reason", "count"],
         rows,
     ));
+    out.push(open_answers(&n("open_answers"), &s.open_answers));
     out
+}
+
+/// The open-ended answers, one row each, by participant.
+fn open_answers(name: &str, answers: &[OpenAnswer]) -> Table {
+    table(
+        name.to_owned(),
+        "Open-ended answers, per participant (short question 1, each short question's reason with the choice it explains, the checklists' 'Others')",
+        &["participant", "questionnaire", "section policy", "item", "choice", "answer"],
+        answers
+            .iter()
+            .map(|a| {
+                vec![
+                    Cell::t(&a.participant),
+                    Cell::t(&a.questionnaire),
+                    a.section_policy.as_ref().map_or(Cell::Missing, Cell::t),
+                    Cell::t(&a.item),
+                    a.choice.as_ref().map_or(Cell::Missing, Cell::t),
+                    Cell::t(&a.text),
+                ]
+            })
+            .collect(),
+    )
 }
