@@ -16,7 +16,7 @@ use fencing_study::protocol::Protocol;
 use fencing_study::report::{report, ReportInput};
 use fencing_study::session::{run_session, Command, ScriptedCommands, SessionOptions};
 use fencing_study::stats::{
-    linear_regression, mean, one_way_anova, paired_t_test, pearson, repeated_measures_anova,
+    linear_regression, mean, one_way_anova, paired_t_test, pearson, repeated_measures_anova, welch_t_test,
     sample_sd, sample_variance,
 };
 use fencing_study::store::Store;
@@ -572,6 +572,43 @@ fn a_synthetic_study_is_reported_end_to_end() {
     assert!(stored.len() >= 10, "each participant wrote at least short question 1: {}", stored.len());
     assert_eq!(listed, stored, "the open answers are the store's free-text answers");
     assert!(listed.iter().filter(|a| a.2.ends_with(".why")).all(|a| a.4.is_some()), "every reason has its choice");
+
+    // ---- The crossover: the policies compared directly, and the order checked, recomputed
+    // from the store's counted games (each participant's mean per policy; the order is the
+    // policy of their first counted game).
+    let (pa, pb) = (s2["policy_a"].as_str().unwrap(), s2["policy_b"].as_str().unwrap());
+    let mut per: BTreeMap<String, (BTreeMap<String, Vec<f64>>, String)> = BTreeMap::new();
+    for (who, policy, _, score) in counted(&store, "study-two") {
+        let e = per.entry(who).or_insert_with(|| (BTreeMap::new(), policy.clone()));
+        e.0.entry(policy).or_default().push(score);
+    }
+    let (mut xa, mut xb, mut d_a_first, mut d_b_first, mut m_a_first, mut m_b_first) = (vec![], vec![], vec![], vec![], vec![], vec![]);
+    for (scores, first) in per.values() {
+        let (a, b) = (mean(&scores[pa]).unwrap(), mean(&scores[pb]).unwrap());
+        xa.push(a);
+        xb.push(b);
+        if first == pa {
+            d_a_first.push(a - b);
+            m_a_first.push((a + b) / 2.0);
+        } else {
+            d_b_first.push(a - b);
+            m_b_first.push((a + b) / 2.0);
+        }
+    }
+    let c = &s2["crossover"];
+    assert_eq!(c["participants"], 10);
+    assert_eq!((c["a_first"].as_u64().unwrap(), c["b_first"].as_u64().unwrap()), (d_a_first.len() as u64, d_b_first.len() as u64));
+    assert!(!d_a_first.is_empty() && !d_b_first.is_empty(), "both orders were played (counterbalanced)");
+    let t = paired_t_test(&xa, &xb).unwrap();
+    close(t.t, &c["policy_difference"]["value"]["t"], "crossover paired t");
+    close(t.p, &c["policy_difference"]["value"]["p"], "crossover paired p");
+    close(t.mean_difference, &c["policy_difference"]["value"]["mean_difference"], "crossover mean difference");
+    for (key, x, y) in [("period_effect", &d_a_first, &d_b_first), ("carryover", &m_a_first, &m_b_first)] {
+        let w = welch_t_test(x, y).unwrap();
+        close(w.t, &c[key]["value"]["t"], key);
+        close(w.p, &c[key]["value"]["p"], key);
+        close(w.df, &c[key]["value"]["df"], key);
+    }
 
     // ---- Exclusions, listed with their reasons.
     let ex = summary["exclusions"].as_array().unwrap();

@@ -240,6 +240,27 @@ fn ttest_rel_matches_scipy() {
 }
 
 #[test]
+fn ttest_welch_matches_scipy() {
+    let reference = reference();
+    let mut mismatches = Mismatches::default();
+    for case in cases(&reference, "ttest_welch") {
+        let n = name(case);
+        match stats::welch_t_test(&vector(&case["a"]), &vector(&case["b"])) {
+            Ok(ours) => {
+                // Includes the degenerate cases: both samples constant (t = ±inf or NaN, and
+                // scipy's df = 1 for Welch's 0/0).
+                mismatches.check(format!("{n} t"), ours.t, num(&case["t"]));
+                mismatches.check(format!("{n} p"), ours.p, num(&case["p"]));
+                mismatches.check(format!("{n} df"), ours.df, num(&case["df"]));
+                mismatches.check(format!("{n} Cohen's d"), ours.cohen_d, num(&case["cohen_d"]));
+            }
+            Err(e) => mismatches.fail(format!("{n}: {e}")),
+        }
+    }
+    mismatches.assert_none("ttest_welch");
+}
+
+#[test]
 fn linregress_matches_scipy() {
     let reference = reference();
     let mut mismatches = Mismatches::default();

@@ -11,7 +11,7 @@ use super::prepare::{Exclusion, Prepared};
 use super::study_one::TAM_ITEMS;
 use super::{outcome, Outcome};
 use crate::stats::{
-    describe, linear_regression, median, paired_t_test, LinearRegression, PairedTTest, Summary,
+    describe, linear_regression, median, paired_t_test, welch_t_test, LinearRegression, PairedTTest, Summary, WelchTTest,
 };
 
 #[derive(Debug, Clone, Serialize)]
@@ -49,6 +49,31 @@ pub struct TamComparison {
     pub test: Outcome<PairedTTest>,
 }
 
+/// Study two as the 2×2 crossover it is (each participant plays both policies, in one of two
+/// orders): the policies compared directly, and the counterbalancing checked, on each complete
+/// participant's mean score per policy (Jones & Kenward, *Design and Analysis of Cross-Over
+/// Trials*, ch. 2: the period and carry-over tests compare the two order groups).
+#[derive(Debug, Clone, Serialize)]
+pub struct Crossover {
+    /// Complete participants with games of both policies.
+    pub participants: usize,
+    /// Of them, those who met policy a first, and policy b first.
+    pub a_first: usize,
+    pub b_first: usize,
+    /// Paired t-test over participants of their mean score against a and against b (a − b,
+    /// baseline − RL): the direct comparison of the policies.
+    pub policy_difference: Outcome<PairedTTest>,
+    /// The section-order (period) effect: Welch's t-test of the participants' (a − b) between
+    /// the a-first and the b-first group. In the a-first group a − b is the policy effect plus
+    /// the period effect, in the b-first group minus it, so the groups differ by twice the
+    /// period effect; `mean_difference / 2` estimates it.
+    pub period_effect: Outcome<WelchTTest>,
+    /// Carry-over (order × policy): Welch's t-test of the participants' mean over both policies
+    /// between the two groups; a difference means the order changed the scores as a whole, and
+    /// the direct comparison above is then biased.
+    pub carryover: Outcome<WelchTTest>,
+}
+
 #[derive(Debug, Clone, Serialize)]
 pub struct ShortQuestion {
     pub question: String,
@@ -72,6 +97,8 @@ pub struct StudyTwo {
     pub policy_b: String,
     pub tam: Vec<TamComparison>,
     pub short_questions: Vec<ShortQuestion>,
+    /// The policies compared directly, and the order checked.
+    pub crossover: Crossover,
     /// Every open-ended answer, per participant (short question 1, each short question's reason).
     pub open_answers: Vec<OpenAnswer>,
 }
@@ -232,6 +259,7 @@ pub fn analyse(p: &Prepared<'_>, data: &StudyData, exclusions: &mut Vec<Exclusio
         });
     }
 
+    let crossover = crossover(p, &pa, &pb);
     StudyTwo {
         study: p.name.clone(),
         participants: p.participants.len(),
@@ -243,6 +271,45 @@ pub fn analyse(p: &Prepared<'_>, data: &StudyData, exclusions: &mut Vec<Exclusio
         policy_b: pb,
         tam,
         short_questions,
+        crossover,
         open_answers: open_answers(p, data),
+    }
+}
+
+/// [`Crossover`] of the complete participants' counted games.
+fn crossover(p: &Prepared<'_>, pa: &str, pb: &str) -> Crossover {
+    // participant → (policy → scores, the policy of the first counted game)
+    let mut by: BTreeMap<&str, (BTreeMap<&str, Vec<f64>>, Option<(i64, &str)>)> = BTreeMap::new();
+    for g in p.games.iter().filter(|g| p.complete.contains(&g.participant)) {
+        let Some(score) = g.score else { continue };
+        let entry = by.entry(g.participant.as_str()).or_default();
+        entry.0.entry(g.policy.as_str()).or_default().push(score);
+        if entry.1.is_none_or(|(order, _)| g.order_in_session < order) {
+            entry.1 = Some((g.order_in_session, g.policy.as_str()));
+        }
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (mut xa, mut xb) = (Vec::new(), Vec::new());
+    // (a − b, (a + b) / 2) of each order group.
+    let (mut a_first, mut b_first) = (Vec::new(), Vec::new());
+    for (scores, first) in by.values() {
+        let (Some(a), Some(b)) = (scores.get(pa), scores.get(pb)) else { continue };
+        let (a, b) = (mean(a), mean(b));
+        xa.push(a);
+        xb.push(b);
+        match first {
+            Some((_, f)) if *f == pa => a_first.push((a - b, (a + b) / 2.0)),
+            Some((_, f)) if *f == pb => b_first.push((a - b, (a + b) / 2.0)),
+            _ => {}
+        }
+    }
+    let column = |v: &[(f64, f64)], k: usize| -> Vec<f64> { v.iter().map(|x| if k == 0 { x.0 } else { x.1 }).collect() };
+    Crossover {
+        participants: xa.len(),
+        a_first: a_first.len(),
+        b_first: b_first.len(),
+        policy_difference: outcome(paired_t_test(&xa, &xb)),
+        period_effect: outcome(welch_t_test(&column(&a_first, 0), &column(&b_first, 0))),
+        carryover: outcome(welch_t_test(&column(&a_first, 1), &column(&b_first, 1))),
     }
 }

@@ -8,7 +8,7 @@ use super::study_one::{StudyOne, HR_GROUPS};
 use super::open_answers::OpenAnswer;
 use super::study_two::StudyTwo;
 use super::Outcome;
-use crate::stats::{OneWayAnova, PairedTTest, Pearson, RepeatedMeasuresAnova};
+use crate::stats::{OneWayAnova, PairedTTest, Pearson, RepeatedMeasuresAnova, WelchTTest};
 
 /// One cell.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -748,6 +748,28 @@ pub fn study_two(s: &StudyTwo) -> Vec<Table> {
         n("short_question_reasons"),
         "Short questions 2–4: the reasons given, as written (counts)",
         &["question", "choice", "reason", "count"],
+        rows,
+    ));
+    let c = &s.crossover;
+    let welch = |o: &Outcome<WelchTTest>| {
+        outcome_cells(o, |t| [Cell::Num(t.mean_difference), Cell::Num(t.t), Cell::Num(t.p), Cell::Num(t.df), Cell::Num(t.cohen_d), Cell::t("Cohen's d (average variance)")])
+    };
+    let paired = |o: &Outcome<PairedTTest>| {
+        outcome_cells(o, |t| [Cell::Num(t.mean_difference), Cell::Num(t.t), Cell::Num(t.p), Cell::Num(t.df as f64), Cell::Num(t.cohen_dz), Cell::t("Cohen's d_z")])
+    };
+    let mut rows = Vec::new();
+    let mut row = |what: String, test: &str, n: String, cells: Vec<Cell>| {
+        let mut r = vec![Cell::t(what), Cell::t(test), Cell::t(n)];
+        r.extend(cells);
+        rows.push(r);
+    };
+    row(format!("{} − {} (mean score per participant)", s.policy_a, s.policy_b), "paired t", c.participants.to_string(), paired(&c.policy_difference));
+    row(format!("section order: ({a} − {b}) of {a}-first vs {b}-first (2 × the period effect)", a = s.policy_a, b = s.policy_b), "Welch t", format!("{} + {}", c.a_first, c.b_first), welch(&c.period_effect));
+    row("carry-over: mean over both policies, a-first vs b-first".into(), "Welch t", format!("{} + {}", c.a_first, c.b_first), welch(&c.carryover));
+    out.push(table(
+        n("crossover"),
+        "The policies compared directly (paired over participants) and the counterbalancing checked (the 2 × 2 crossover's period and carry-over tests)",
+        &["comparison", "test", "n", "mean difference", "t", "p", "df", "effect size", "effect size is", "undefined because"],
         rows,
     ));
     out.push(open_answers(&n("open_answers"), &s.open_answers));

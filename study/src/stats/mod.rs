@@ -43,7 +43,7 @@ pub use descriptive::{
 pub use pca::{pca, Pca, PcaScaling};
 pub use rank::{average_ranks, friedman, holm, Friedman};
 pub use regression::{linear_regression, LinearRegression};
-pub use ttest::{paired_t_test, PairedTTest};
+pub use ttest::{paired_t_test, welch_t_test, PairedTTest, WelchTTest};
 
 /// Why a statistic could not be computed from the given data.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -1,4 +1,5 @@
-//! Paired (related-samples) t-test, two-sided: `scipy.stats.ttest_rel(a, b)`.
+//! Paired (related-samples) t-test, two-sided: `scipy.stats.ttest_rel(a, b)`; Welch's
+//! two-sample t-test, two-sided: `scipy.stats.ttest_ind(a, b, equal_var=False)`.
 
 use serde::Serialize;
 
@@ -57,6 +58,52 @@ pub fn paired_t_test(a: &[f64], b: &[f64]) -> StatsResult<PairedTTest> {
         mean_difference,
         cohen_dz,
     })
+}
+
+/// Result of [`welch_t_test`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct WelchTTest {
+    /// t = (mean(a) − mean(b)) / sqrt(var(a)/n_a + var(b)/n_b).
+    pub t: f64,
+    /// Two-sided p-value, `P(|T(df)| > |t|)`.
+    pub p: f64,
+    /// Welch–Satterthwaite degrees of freedom (not an integer).
+    pub df: f64,
+    /// mean(a) − mean(b).
+    pub mean_difference: f64,
+    /// Cohen's d with the two samples' average variance, (mean(a) − mean(b)) / sqrt((var(a) +
+    /// var(b)) / 2): the effect size that goes with Welch's test (unequal variances).
+    pub cohen_d: f64,
+    pub n_a: usize,
+    pub n_b: usize,
+}
+
+/// Two-sided Welch's t-test of two independent samples (unequal variances).
+///
+/// Degenerate cases, as scipy: both samples constant gives t = ±inf (p = 0) for different
+/// means and t = NaN (p = NaN) for equal ones; Welch's df is then 0/0, which scipy replaces by
+/// 1, and so does this.
+///
+/// Errors: fewer than two values in either sample, NaN or infinite values.
+pub fn welch_t_test(a: &[f64], b: &[f64]) -> StatsResult<WelchTTest> {
+    check_len("Welch's t-test, first sample", a, 2)?;
+    check_len("Welch's t-test, second sample", b, 2)?;
+    check_finite("Welch's t-test, first sample", a)?;
+    check_finite("Welch's t-test, second sample", b)?;
+    let (n_a, n_b) = (a.len(), b.len());
+    let (mean_a, mean_b) = (mean_unchecked(a), mean_unchecked(b));
+    let var = |x: &[f64]| if is_constant(x) { 0.0 } else { sum_of_squares_unchecked(x) / (x.len() - 1) as f64 };
+    let (va, vb) = (var(a), var(b));
+    let mean_difference = mean_a - mean_b;
+    let (sa, sb) = (va / n_a as f64, vb / n_b as f64);
+    let (t, df, cohen_d) = if sa + sb == 0.0 {
+        let v = if mean_difference == 0.0 { f64::NAN } else { f64::INFINITY.copysign(mean_difference) };
+        (v, 1.0, v)
+    } else {
+        let df = (sa + sb).powi(2) / (sa * sa / (n_a - 1) as f64 + sb * sb / (n_b - 1) as f64);
+        (mean_difference / (sa + sb).sqrt(), df, mean_difference / ((va + vb) / 2.0).sqrt())
+    };
+    Ok(WelchTTest { t, p: t_two_sided_p(t, df), df, mean_difference, cohen_d, n_a, n_b })
 }
 
 #[cfg(test)]
