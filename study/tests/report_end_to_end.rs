@@ -16,7 +16,7 @@ use fencing_study::protocol::Protocol;
 use fencing_study::report::{report, ReportInput};
 use fencing_study::session::{run_session, Command, ScriptedCommands, SessionOptions};
 use fencing_study::stats::{
-    linear_regression, mean, one_way_anova, paired_t_test, pearson, repeated_measures_anova, welch_t_test,
+    linear_regression, mean, one_way_anova, paired_t_test, pearson, random_intercept_regression, repeated_measures_anova, welch_t_test,
     sample_sd, sample_variance,
 };
 use fencing_study::store::Store;
@@ -594,6 +594,19 @@ fn a_synthetic_study_is_reported_end_to_end() {
             d_b_first.push(a - b);
             m_b_first.push((a + b) / 2.0);
         }
+    }
+    // The learning slope with the participants as a random effect, per policy.
+    for policy in [pa, pb] {
+        let games: Vec<(String, String, i64, f64)> = counted(&store, "study-two").into_iter().filter(|g| g.1 == policy).collect();
+        let x: Vec<f64> = games.iter().map(|g| g.2 as f64).collect();
+        let y: Vec<f64> = games.iter().map(|g| g.3).collect();
+        let who: Vec<&str> = games.iter().map(|g| g.0.as_str()).collect();
+        let m = random_intercept_regression(&x, &y, &who).unwrap();
+        let entry = by_policy(&s2["scores"], policy);
+        close(m.slope, &entry["mixed_regression"]["value"]["slope"], "mixed slope");
+        close(m.slope_p, &entry["mixed_regression"]["value"]["slope_p"], "mixed slope p");
+        close(m.group_variance, &entry["mixed_regression"]["value"]["group_variance"], "participants' variance");
+        assert_eq!(entry["mixed_regression"]["value"]["groups"], 10);
     }
     let c = &s2["crossover"];
     assert_eq!(c["participants"], 10);

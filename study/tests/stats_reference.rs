@@ -260,6 +260,51 @@ fn ttest_welch_matches_scipy() {
     mismatches.assert_none("ttest_welch");
 }
 
+/// The mixed model's estimates come from a numerical optimum (ours by golden section to 1e-13
+/// in ln γ, statsmodels' by BFGS to a gradient of 1e-12), so they agree to the optimisers'
+/// precision, not to rounding: every estimate to 1e-6 relative, the group variance to 1e-6 of
+/// the total variance (where statsmodels stops short of the boundary γ = 0, it reports a
+/// group variance of 0.004 against a residual variance of 10⁴; ours is 0 there). The standard
+/// errors, z and p are the GLS ones, σ²(X'V⁻¹X)⁻¹ at statsmodels' variances (numpy, in the
+/// fixture script); statsmodels' own `bse_fe` take the observed Hessian over every parameter,
+/// which equals them for balanced groups and differs by 1.6e-4 relative in `unbalanced_groups`
+/// (both are in the fixture).
+#[test]
+fn mixedlm_matches_statsmodels() {
+    const OPTIMUM: f64 = 1e-6;
+    let reference = reference();
+    let mut failures = Vec::new();
+    for case in cases(&reference, "mixedlm") {
+        let n = name(case);
+        let groups: Vec<&str> = case["g"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
+        let ours = match stats::random_intercept_regression(&vector(&case["x"]), &vector(&case["y"]), &groups) {
+            Ok(m) => m,
+            Err(e) => {
+                failures.push(format!("{n}: {e}"));
+                continue;
+            }
+        };
+        let total = num(&case["residual_variance"]) + num(&case["group_variance"]);
+        for (what, value, scale) in [
+            ("intercept", ours.intercept, 0.0),
+            ("slope", ours.slope, 0.0),
+            ("gls_intercept_stderr", ours.intercept_stderr, 0.0),
+            ("gls_slope_stderr", ours.slope_stderr, 0.0),
+            ("gls_slope_z", ours.slope_z, 0.0),
+            ("gls_slope_p", ours.slope_p, 0.0),
+            ("residual_variance", ours.residual_variance, 0.0),
+            ("group_variance", ours.group_variance, total),
+        ] {
+            let expected = num(&case[what]);
+            let difference = (value - expected).abs();
+            if !(difference <= OPTIMUM * value.abs().max(expected.abs()) || difference <= OPTIMUM * scale) {
+                failures.push(format!("{n} {what}: ours {value:e}, statsmodels {expected:e}"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "mixedlm:\n{}", failures.join("\n"));
+}
+
 #[test]
 fn linregress_matches_scipy() {
     let reference = reference();

@@ -11,7 +11,7 @@ use super::prepare::{Exclusion, Prepared};
 use super::study_one::TAM_ITEMS;
 use super::{outcome, Outcome};
 use crate::stats::{
-    describe, linear_regression, median, paired_t_test, welch_t_test, LinearRegression, PairedTTest, Summary, WelchTTest,
+    describe, linear_regression, median, paired_t_test, random_intercept_regression, welch_t_test, LinearRegression, MixedSlope, PairedTTest, Summary, WelchTTest,
 };
 
 #[derive(Debug, Clone, Serialize)]
@@ -20,6 +20,9 @@ pub struct PolicyScore {
     pub summary: Outcome<Summary>,
     /// Score on the game's position in the section (1..N), every counted game pooled.
     pub regression: Outcome<LinearRegression>,
+    /// The same slope with the participants as a random effect (a random intercept each, REML):
+    /// a participant's games are not independent people.
+    pub mixed_regression: Outcome<MixedSlope>,
     /// (position, score) of every counted game, for the figure.
     pub points: Vec<(f64, f64)>,
 }
@@ -108,18 +111,21 @@ pub fn analyse(p: &Prepared<'_>, data: &StudyData, exclusions: &mut Vec<Exclusio
         .policies
         .iter()
         .map(|pol| {
-            let points: Vec<(f64, f64)> = p
+            let scored: Vec<(f64, f64, &str)> = p
                 .games
                 .iter()
                 .filter(|g| &g.policy == pol)
-                .filter_map(|g| g.score.map(|s| (g.game_number as f64, s)))
+                .filter_map(|g| g.score.map(|s| (g.game_number as f64, s, g.participant.as_str())))
                 .collect();
+            let points: Vec<(f64, f64)> = scored.iter().map(|q| (q.0, q.1)).collect();
             let x: Vec<f64> = points.iter().map(|q| q.0).collect();
             let y: Vec<f64> = points.iter().map(|q| q.1).collect();
+            let who: Vec<&str> = scored.iter().map(|q| q.2).collect();
             PolicyScore {
                 policy: pol.clone(),
                 summary: outcome(describe(&y)),
                 regression: outcome(linear_regression(&x, &y)),
+                mixed_regression: outcome(random_intercept_regression(&x, &y, &who)),
                 points,
             }
         })

@@ -750,6 +750,31 @@ pub fn study_two(s: &StudyTwo) -> Vec<Table> {
         &["question", "choice", "reason", "count"],
         rows,
     ));
+    out.push(table(
+        n("learning_mixed"),
+        "Learning within each policy with the participants as a random effect: score on the game's position, a random intercept per participant (REML, as statsmodels' MixedLM); the slope's z test",
+        &["policy", "games", "participants", "slope", "slope SE", "z", "p", "intercept", "participants' variance", "residual variance", "undefined because"],
+        s.scores
+            .iter()
+            .map(|p| {
+                let mut row = vec![Cell::t(&p.policy)];
+                row.extend(outcome_cells(&p.mixed_regression, |m| {
+                    [
+                        Cell::Int(m.n as i64),
+                        Cell::Int(m.groups as i64),
+                        Cell::Num(m.slope),
+                        Cell::Num(m.slope_stderr),
+                        Cell::Num(m.slope_z),
+                        Cell::Num(m.slope_p),
+                        Cell::Num(m.intercept),
+                        Cell::Num(m.group_variance),
+                        Cell::Num(m.residual_variance),
+                    ]
+                }));
+                row
+            })
+            .collect(),
+    ));
     let c = &s.crossover;
     let welch = |o: &Outcome<WelchTTest>| {
         outcome_cells(o, |t| [Cell::Num(t.mean_difference), Cell::Num(t.t), Cell::Num(t.p), Cell::Num(t.df), Cell::Num(t.cohen_d), Cell::t("Cohen's d (average variance)")])

@@ -14,6 +14,8 @@
 //! | [`pca()`]                       | numpy: centred columns, `numpy.linalg.svd`  |
 //! | [`friedman`], [`average_ranks`] | `scipy.stats.friedmanchisquare`, `rankdata` |
 //! | [`holm`]                        | `statsmodels` `multipletests(method="holm")` |
+//! | [`welch_t_test`]                | `scipy.stats.ttest_ind(equal_var=False)`    |
+//! | [`random_intercept_regression`] | `statsmodels` `mixedlm(...).fit(reml=True)` |
 //!
 //! Conventions shared by every function:
 //!
@@ -30,6 +32,7 @@ pub mod anova;
 pub mod correlation;
 pub mod descriptive;
 pub mod distributions;
+pub mod mixed;
 pub mod pca;
 pub mod rank;
 pub mod regression;
@@ -40,6 +43,7 @@ pub use correlation::{pearson, Pearson};
 pub use descriptive::{
     describe, mean, median, sample_sd, sample_variance, standard_error, Summary,
 };
+pub use mixed::{random_intercept_regression, MixedSlope};
 pub use pca::{pca, Pca, PcaScaling};
 pub use rank::{average_ranks, friedman, holm, Friedman};
 pub use regression::{linear_regression, LinearRegression};
