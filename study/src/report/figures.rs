@@ -207,7 +207,7 @@ pub fn learning(scores: &[PolicyScores]) -> String {
             chart
                 .configure_mesh()
                 .x_labels(last as usize)
-                .x_label_formatter(&|v| format!("{v:.0}"))
+                .x_label_formatter(&|v| whole_number(*v))
                 .x_desc("game")
                 .y_desc("score")
                 .label_style((FONT, 10))
@@ -386,6 +386,8 @@ pub fn regression(scores: &[PolicyScore]) -> String {
                 .map_err(e)?;
             chart
                 .configure_mesh()
+                .x_labels(last as usize)
+                .x_label_formatter(&|v| whole_number(*v))
                 .x_desc("game")
                 .y_desc("score")
                 .label_style((FONT, 10))
@@ -409,6 +411,15 @@ pub fn regression(scores: &[PolicyScore]) -> String {
         }
         Ok(())
     })
+}
+
+/// A game position's label: `3`, not `3.0`; nothing between whole numbers.
+fn whole_number(v: f64) -> String {
+    if (v - v.round()).abs() < 1e-9 {
+        format!("{}", v.round() as i64)
+    } else {
+        String::new()
+    }
 }
 
 /// The label of a category axis at `v`: the category's name at whole numbers, nothing between.
