@@ -67,12 +67,18 @@ pub fn frame_csv(data: &[u8]) -> bool {
 pub fn tracker_csv(data: &[u8]) -> bool {
     let Ok(samples) = fencing_runtime::offline::track::read_samples(data, Path::new("fuzz/samples.csv")) else { return false };
     let config = BatFilterConfig::default();
-    for rows in [fencing_runtime::offline::track::filter_rows(&config, &samples), fencing_runtime::offline::track::smooth_rows(&config, &samples)] {
-        assert_eq!(rows.len(), samples.len(), "one row per sample");
-        for row in &rows {
-            assert!(row.estimate_time_ns >= 0, "an estimate before the clock's zero: {row:?}");
-        }
+    let filtered = fencing_runtime::offline::track::filter_rows(&config, &samples);
+    assert_eq!(filtered.len(), samples.len(), "filtering gives one row per sample");
+    for row in &filtered {
+        assert!(row.estimate_time_ns >= 0, "an estimate before the clock's zero: {row:?}");
     }
+    // Smoothing gives a row per accepted sample (a rejected one has no smoothed state), in order.
+    let smoothed = fencing_runtime::offline::track::smooth_rows(&config, &samples);
+    let accepted = filtered.iter().filter(|r| matches!(r.outcome, "accepted" | "initialised" | "reacquired")).count();
+    assert_eq!(smoothed.len(), accepted, "smoothing gives one row per accepted sample");
+    let mut sequences = samples.iter().map(|s| s.sequence);
+    assert!(smoothed.iter().all(|r| sequences.any(|q| q == r.sequence)), "smoothed rows are the samples', in order");
+    assert!(smoothed.windows(2).all(|w| w[0].estimate_time_ns <= w[1].estimate_time_ns), "smoothed times go forward");
     let mut filter = BatFilter::new(config);
     for s in &samples {
         filter.update(s);

@@ -121,7 +121,8 @@ pub fn smooth_samples(config: &BatFilterConfig, samples: &[TrackerSample]) -> Ve
         out.push(SmoothedBatPoint {
             timestamp_ns: sample.timestamp_ns,
             sequence: sample.sequence,
-            measurement_time_ns: track.measurement_time_ns as i64,
+            // Clamped, not wrapped: a timestamp near u64::MAX must not come out negative.
+            measurement_time_ns: track.measurement_time_ns.clamp(i128::from(i64::MIN), i128::from(i64::MAX)) as i64,
             segment,
             tip_position_m: track.tip.position_m(),
             tip_velocity_m_per_s: track.tip.velocity_m_per_s(),
