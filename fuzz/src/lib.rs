@@ -208,8 +208,12 @@ pub fn web_body(data: &[u8]) -> bool {
         let mut accepted = false;
         for q in questionnaires.iter().filter(|q| id.is_none_or(|id| id == q.id)) {
             if let Ok(valid) = q.validate(form) {
+                // Every required item is stored (an optional one left blank stores no row).
                 let rows = valid.to_rows(q);
-                assert!(!rows.is_empty() || q.items.is_empty(), "accepted answers that store nothing");
+                for item in q.items.iter().filter(|i| i.required) {
+                    let prefix = format!("{}.", item.id);
+                    assert!(rows.iter().any(|r| r.item == item.id || r.item.starts_with(&prefix)), "accepted answers without the required {}", item.id);
+                }
                 accepted = true;
             }
         }

@@ -58,6 +58,9 @@ fn broken_models_are_refused_with_their_reason() {
     assert!(t.contains("fencing.role"), "{t}");
     let t = refused("wrong_scale.onnx");
     assert!(t.contains("observation scale"), "{t}");
+    // Found by fuzzing: tract-onnx panicked on a graph whose `action` no node produces.
+    let t = refused("output_produced_by_no_node.onnx");
+    assert!(t.contains("output `action`") && t.contains("produced by a node"), "{t}");
     let t = refused("empty.onnx");
     assert!(t.contains("empty"), "{t}");
     assert!(matches!(OnnxPolicy::load(&fixture("truncated.onnx")), Err(OnnxError::Decode { .. })), "{}", refused("truncated.onnx"));

@@ -184,6 +184,13 @@ pub fn read_metadata_bytes(bytes: &[u8], path: &Path) -> Result<(OnnxMetadata, p
     if outputs.len() != 1 || outputs[0].name != "action" {
         return Err(contract("outputs", "one output `action`".into(), format!("[{}]", names(&outputs))));
     }
+    // The output must be made by something in the graph. tract-onnx 0.23 looks an output up in
+    // its map of produced values without checking, and panics ("no entry found for key") when
+    // nothing produces it: found by fuzzing (fuzz/regressions/onnx_policy/).
+    let produced = graph.node.iter().flat_map(|n| n.output.iter()).chain(graph.input.iter().map(|i| &i.name)).any(|name| name == "action") || initialisers.contains(&"action");
+    if !produced {
+        return Err(contract("output `action`", "produced by a node of the graph".into(), "no node, input or initialiser of that name".into()));
+    }
     let float = pb::tensor_proto::DataType::Float as i32;
     for (vi, len, what) in [(inputs[0], OBSERVATION_V1_LEN, "input `obs`"), (outputs[0], ACTION_V1_LEN, "output `action`")] {
         let expected = format!("float32 [1, {len}]");
@@ -253,11 +260,18 @@ impl OnnxPolicy {
     pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Self, OnnxError> {
         let (metadata, proto) = read_metadata_bytes(bytes, path)?;
         let plan_error = |e: TractError| OnnxError::Plan { path: path.to_owned(), message: format!("{e:#}") };
-        let plan = onnx()
-            .model_for_proto_model(&proto)
-            .and_then(|m| m.into_optimized())
-            .and_then(|m| m.into_runnable())
-            .map_err(plan_error)?;
+        // tract may panic on a graph it does not expect (the case above is checked before; this
+        // keeps any other one from taking the process down: the file is refused instead).
+        let planned = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            onnx().model_for_proto_model(&proto).and_then(|m| m.into_optimized()).and_then(|m| m.into_runnable())
+        }));
+        let plan = match planned {
+            Ok(result) => result.map_err(plan_error)?,
+            Err(panic) => {
+                let why = panic.downcast_ref::<&str>().map(|s| (*s).to_owned()).or_else(|| panic.downcast_ref::<String>().cloned()).unwrap_or_default();
+                return Err(OnnxError::Plan { path: path.to_owned(), message: format!("tract could not build a plan for this graph (it panicked: {why})") });
+            }
+        };
         let state = TypedSimpleState::new(&plan).map_err(plan_error)?;
         let input = Arc::new(Tensor::zero::<f32>(&[1, OBSERVATION_V1_LEN]).map_err(plan_error)?);
         let mut policy = Self { metadata, state, input, dense: None, errors: 0 };
