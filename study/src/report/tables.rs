@@ -330,7 +330,9 @@ pub fn study_one(s: &StudyOne) -> Vec<Table> {
             .iter()
             .map(|g| {
                 let mut r = vec![Cell::t(&g.name), Cell::Int(g.sections as i64), Cell::Int(g.with_checklist as i64)];
-                r.extend(g.adjectives.iter().map(|a| Cell::Share(a.2)));
+                // A group without a checklist has no shares: shown as missing ("–"), not as a
+                // row of "undefined" (the 0/0 stays NaN in summary.json).
+                r.extend(g.adjectives.iter().map(|a| if g.with_checklist == 0 { Cell::Missing } else { Cell::Share(a.2) }));
                 r
             })
             .collect(),
