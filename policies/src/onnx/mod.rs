@@ -268,7 +268,7 @@ impl OnnxPolicy {
         let plan = match planned {
             Ok(result) => result.map_err(plan_error)?,
             Err(panic) => {
-                let why = panic.downcast_ref::<&str>().map(|s| (*s).to_owned()).or_else(|| panic.downcast_ref::<String>().cloned()).unwrap_or_default();
+                let why = panic.downcast_ref::<&str>().map(|s| (*s).to_owned()).or_else(|| panic.downcast_ref::<String>().cloned()).unwrap_or_else(|| "no message".to_owned());
                 return Err(OnnxError::Plan { path: path.to_owned(), message: format!("tract could not build a plan for this graph (it panicked: {why})") });
             }
         };

@@ -309,13 +309,14 @@ fn crossover(p: &Prepared<'_>, pa: &str, pb: &str) -> Crossover {
             _ => {}
         }
     }
-    let column = |v: &[(f64, f64)], k: usize| -> Vec<f64> { v.iter().map(|x| if k == 0 { x.0 } else { x.1 }).collect() };
+    let (a_first_difference, a_first_mean): (Vec<f64>, Vec<f64>) = a_first.iter().copied().unzip();
+    let (b_first_difference, b_first_mean): (Vec<f64>, Vec<f64>) = b_first.iter().copied().unzip();
     Crossover {
         participants: xa.len(),
         a_first: a_first.len(),
         b_first: b_first.len(),
         policy_difference: outcome(paired_t_test(&xa, &xb)),
-        period_effect: outcome(welch_t_test(&column(&a_first, 0), &column(&b_first, 0))),
-        carryover: outcome(welch_t_test(&column(&a_first, 1), &column(&b_first, 1))),
+        period_effect: outcome(welch_t_test(&a_first_difference, &b_first_difference)),
+        carryover: outcome(welch_t_test(&a_first_mean, &b_first_mean)),
     }
 }
