@@ -665,6 +665,15 @@ fn a_synthetic_study_is_reported_end_to_end() {
     assert!(html.contains("<a href=\"tables/study-two_open_answers.csv\">"), "and link their CSV");
     assert!(!html.contains("<details class=\"long\"><summary>Game scores per policy"), "a four-row table is not collapsed");
     assert!(result.tables.iter().all(|p| p.exists()));
+    // Every figure is also a standalone SVG file, linked from its caption.
+    assert_eq!(result.figures.len(), 6, "{:?}", result.figures);
+    for f in &result.figures {
+        let svg = std::fs::read_to_string(f).unwrap();
+        assert!(svg.starts_with("<?xml") && svg.contains("<svg") && svg.trim_end().ends_with("</svg>"), "{}", f.display());
+        let name = f.file_name().unwrap().to_string_lossy().into_owned();
+        assert!(html.contains(&format!("<a href=\"figures/{name}\">")), "{name} is linked");
+    }
+    assert!(result.figures.iter().any(|p| p.ends_with("study-two_fig-study-two-regression.svg")));
     assert!(result
         .tables
         .iter()

@@ -94,10 +94,16 @@ fn scatter(area: &Area<'_>, title: &str, xd: &str, yd: &str, pts: &[(f64, f64)])
         .y_label_area_size(60)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(e)?;
+    // Score variances run to 10⁵–10⁶ points²: plotters' default ten labels of six digits and
+    // decimals ran into each other (Fig. 4.5 a), so fewer labels, in k or M.
     chart
         .configure_mesh()
         .x_desc(xd)
         .y_desc(yd)
+        .x_labels(5)
+        .y_labels(6)
+        .x_label_formatter(&|v| compact(*v))
+        .y_label_formatter(&|v| compact(*v))
         .label_style((FONT, 11))
         .draw()
         .map_err(e)?;
@@ -411,6 +417,31 @@ pub fn regression(scores: &[PolicyScore]) -> String {
         }
         Ok(())
     })
+}
+
+/// An axis label of at most about five characters: `950`, `12.5k`, `130k`, `1.2M`, `0.25`.
+pub fn compact(v: f64) -> String {
+    let a = v.abs();
+    let trim = |s: String| {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_owned()
+        } else {
+            s
+        }
+    };
+    if !v.is_finite() {
+        String::new()
+    } else if a >= 1e6 {
+        format!("{}M", trim(format!("{:.1}", v / 1e6)))
+    } else if a >= 1e4 {
+        format!("{:.0}k", v / 1e3)
+    } else if a >= 1e3 {
+        format!("{}k", trim(format!("{:.1}", v / 1e3)))
+    } else if a >= 10.0 || a == 0.0 {
+        format!("{v:.0}")
+    } else {
+        trim(format!("{v:.2}"))
+    }
 }
 
 /// A game position's label: `3`, not `3.0`; nothing between whole numbers.

@@ -48,10 +48,13 @@ fn table_html(out: &mut String, t: &Table) {
     out.push_str(if collapsed { "</details>\n" } else { "\n" });
 }
 
-fn figure(out: &mut String, id: &str, caption: &str, svg: &str) {
+/// A figure inline, its caption linking the SVG file [`super::figure_file_name`] wrote.
+fn figure(out: &mut String, study: &str, id: &str, caption: &str, svg: &str) {
+    let file = escape(&super::figure_file_name(study, id));
     let _ = writeln!(
         out,
-        "<figure class=\"svg\" id=\"{id}\">{svg}<figcaption>{}</figcaption></figure>",
+        "<figure class=\"svg\" id=\"{}\">{svg}<figcaption>{} <span class=\"file\">(<a href=\"figures/{file}\">figures/{file}</a>)</span></figcaption></figure>",
+        escape(id),
         escape(caption)
     );
 }
@@ -111,7 +114,7 @@ details.long{margin:0 0 1em}details.long>summary{font-size:13px;color:#444;curso
                 if let Some(t) = by("_adjectives_by_heart_rate") {
                     table_html(&mut out, t);
                 }
-                figure(&mut out, "fig-4-5b", cap("fig-4-5b"), fig("fig-4-5b"));
+                figure(&mut out, &summary.study, "fig-4-5b", cap("fig-4-5b"), fig("fig-4-5b"));
                 out.push_str("<div class=\"scroll\">");
                 if let Some(t) = by("_heart_rate_sections") {
                     table_html(&mut out, t);
@@ -121,14 +124,14 @@ details.long{margin:0 0 1em}details.long>summary{font-size:13px;color:#444;curso
                     table_html(&mut out, t);
                 }
                 out.push_str("</div><h3>The human learning effect</h3>");
-                figure(&mut out, "fig-4-5c", cap("fig-4-5c"), fig("fig-4-5c"));
+                figure(&mut out, &summary.study, "fig-4-5c", cap("fig-4-5c"), fig("fig-4-5c"));
                 for name in ["_policy_scores", "_scores_by_position", "_best_participant", "_score_anovas"] {
                     if let Some(t) = by(name) {
                         table_html(&mut out, t);
                     }
                 }
                 out.push_str("<h3>Human performance</h3>");
-                figure(&mut out, "fig-4-5a", cap("fig-4-5a"), fig("fig-4-5a"));
+                figure(&mut out, &summary.study, "fig-4-5a", cap("fig-4-5a"), fig("fig-4-5a"));
                 for name in [
                     "_spread_correlations",
                     "_score_spread",
@@ -148,7 +151,7 @@ details.long{margin:0 0 1em}details.long>summary{font-size:13px;color:#444;curso
                         if let Some(r) = &summary.style.robot.value {
                             let _ = write!(out, "<p>The first three components keep {} % of the variance ({} games).</p>", fmt_num(r.retained_variance_3 * 100.0), r.games);
                         }
-                        figure(&mut out, "fig-style", cap("fig-style"), fig("fig-style"));
+                        figure(&mut out, &summary.study, "fig-style", cap("fig-style"), fig("fig-style"));
                     }
                 }
                 for name in ["_robot_style_pca", "_robot_style_components"] {
@@ -165,7 +168,7 @@ details.long{margin:0 0 1em}details.long>summary{font-size:13px;color:#444;curso
                             r.participants,
                             escape(&r.method)
                         );
-                        figure(&mut out, "fig-4-6", cap("fig-4-6"), fig("fig-4-6"));
+                        figure(&mut out, &summary.study, "fig-4-6", cap("fig-4-6"), fig("fig-4-6"));
                     }
                     None => {
                         let _ = write!(
@@ -188,7 +191,7 @@ details.long{margin:0 0 1em}details.long>summary{font-size:13px;color:#444;curso
             } => {
                 let _ = writeln!(out, "<h2>{} — study two (section 4.4.2)</h2><p>{} participants ({} complete), {} counted games, policies: {}.</p>", escape(&summary.study), summary.participants, summary.participants_complete, summary.games_counted, escape(&summary.policies.join(", ")));
                 for f in figures {
-                    figure(&mut out, &f.0, &f.1, &f.2);
+                    figure(&mut out, &summary.study, &f.0, &f.1, &f.2);
                 }
                 for t in tables {
                     table_html(&mut out, t);

@@ -12,7 +12,9 @@
 //!   is undefined for the data, as scipy's nan, is `null`; an infinite one is the string `"inf"`
 //!   or `"-inf"`, [`json`]; a test that could not be run has `value: null` and
 //!   `undefined: "why"`);
-//! - `tables/*.csv`: each table of the report.
+//! - `tables/*.csv`: each table of the report;
+//! - `figures/<study>_<figure>.svg`: each figure as a standalone SVG file a paper can include
+//!   (the same drawing the page inlines).
 //!
 //! A progress line goes to stderr while it runs. [`report_bench`] times it.
 
@@ -59,6 +61,8 @@ pub struct ReportSummary {
     pub html: PathBuf,
     pub summary_json: PathBuf,
     pub tables: Vec<PathBuf>,
+    /// The figures' SVG files.
+    pub figures: Vec<PathBuf>,
     /// The studies reported, `name (kind)`.
     pub studies: Vec<String>,
     /// Entries of the exclusion list.
@@ -140,6 +144,26 @@ impl StudyReport {
             StudyReport::One { tables, .. } | StudyReport::Two { tables, .. } => tables,
         }
     }
+    fn figures(&self) -> &[(String, String, String)] {
+        match self {
+            StudyReport::One { figures, .. } | StudyReport::Two { figures, .. } => figures,
+        }
+    }
+}
+
+/// A study's name as it starts its tables' and figures' file names: anything but ASCII letters,
+/// digits, `-` and `_` replaced by `_` (the name is the researcher's, from the store; a file
+/// name made from it must stay in its folder).
+pub fn file_stem(study: &str) -> String {
+    study
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' })
+        .collect()
+}
+
+/// The file name of a study's figure in `figures/`: `<study>_<figure id>.svg`.
+pub fn figure_file_name(study: &str, id: &str) -> String {
+    format!("{}_{id}.svg", file_stem(study))
 }
 
 /// The missing-data rules, as the report states them.
@@ -289,6 +313,19 @@ pub fn report_with(
         write_csv(&path, t)?;
         table_paths.push(path);
     }
+    let figures_dir = out_dir.join("figures");
+    std::fs::create_dir_all(&figures_dir).map_err(|e| ReportError::Write {
+        path: figures_dir.clone(),
+        reason: e.to_string(),
+    })?;
+    let mut figure_paths = Vec::new();
+    for s in &studies {
+        for (id, _, svg) in s.figures() {
+            let path = figures_dir.join(figure_file_name(s.name(), id));
+            write(&path, format!("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{svg}\n").as_bytes())?;
+            figure_paths.push(path);
+        }
+    }
     let html = html::page(&label, &studies, &exclusion_table, RULES, synthetic_counts);
     let html_path = out_dir.join("report.html");
     write(&html_path, html.as_bytes())?;
@@ -320,6 +357,7 @@ pub fn report_with(
         "exclusions": exclusions,
         "studies": json_studies,
         "tables": table_paths.iter().map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned())).collect::<Vec<_>>(),
+        "figures": figure_paths.iter().map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned())).collect::<Vec<_>>(),
     });
     let text = serde_json::to_string_pretty(&summary).map_err(json_error)?;
     write(&json_path, text.as_bytes())?;
@@ -331,6 +369,7 @@ pub fn report_with(
         html: html_path,
         summary_json: json_path,
         tables: table_paths,
+        figures: figure_paths,
         studies: prepared
             .iter()
             .map(|s| {
@@ -350,4 +389,27 @@ pub fn report_with(
         participants: synthetic_counts.1,
         synthetic_participants: synthetic_counts.0,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_study_name_cannot_take_a_file_out_of_its_folder() {
+        assert_eq!(file_stem("study-one"), "study-one");
+        assert_eq!(file_stem("../../etc/passwd"), "______etc_passwd");
+        assert_eq!(figure_file_name("a b/c", "fig-4-5a"), "a_b_c_fig-4-5a.svg");
+    }
+
+    #[test]
+    fn axis_labels_are_short() {
+        assert_eq!(figures::compact(130_000.0), "130k");
+        assert_eq!(figures::compact(12_600.0), "13k");
+        assert_eq!(figures::compact(2_500.0), "2.5k");
+        assert_eq!(figures::compact(1_240_000.0), "1.2M");
+        assert_eq!(figures::compact(-291.0), "-291");
+        assert_eq!(figures::compact(0.25), "0.25");
+        assert_eq!(figures::compact(0.0), "0");
+    }
 }

@@ -188,7 +188,7 @@ pub fn exclusions(list: &[Exclusion]) -> Table {
 }
 
 pub fn study_one(s: &StudyOne) -> Vec<Table> {
-    let n = |x: &str| format!("{}_{x}", s.study);
+    let n = |x: &str| format!("{}_{x}", super::file_stem(&s.study));
     let mut out = Vec::new();
     out.push(table(
         n("tam_distribution"),
@@ -621,7 +621,7 @@ pub fn study_one(s: &StudyOne) -> Vec<Table> {
 }
 
 pub fn study_two(s: &StudyTwo) -> Vec<Table> {
-    let n = |x: &str| format!("{}_{x}", s.study);
+    let n = |x: &str| format!("{}_{x}", super::file_stem(&s.study));
     let mut out = Vec::new();
     out.push(table(
         n("scores"),
