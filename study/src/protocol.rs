@@ -79,6 +79,8 @@ struct ProtocolFile {
     counterbalancing: CounterbalancingFile,
     sections: Spanned<Vec<SectionFile>>,
     #[serde(default)]
+    start: EndFile,
+    #[serde(default)]
     end: EndFile,
     #[serde(default)]
     testing: TestingFile,
@@ -131,6 +133,8 @@ fn one() -> Spanned<f64> {
     Spanned::new(0..0, 1.0)
 }
 
+/// `[start]` and `[end]`: the questionnaires asked before the baselines and after the last
+/// section.
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct EndFile {
@@ -193,6 +197,8 @@ pub struct Protocol {
     pub counterbalancing: CounterbalancingMethod,
     /// The sections in the file's order.
     pub sections: Vec<SectionSpec>,
+    /// Questionnaires before the baselines (the demographics), scope `start`.
+    pub start_questionnaires: Vec<QuestionnaireKind>,
     /// Asked after the last section.
     pub end_questionnaires: Vec<QuestionnaireKind>,
     /// Synthetic attackers the synthetic participant plays as in testing mode (empty: the person
@@ -356,6 +362,7 @@ impl Protocol {
             practice_policy,
             counterbalancing: file.counterbalancing.method,
             sections,
+            start_questionnaires: file.start.questionnaires,
             end_questionnaires: file.end.questionnaires,
             testing_strategies,
         })
@@ -404,7 +411,12 @@ impl Protocol {
                 spec: self.sections[i].clone(),
             })
             .collect();
-        let mut steps = vec![
+        let mut steps: Vec<Step> = self
+            .start_questionnaires
+            .iter()
+            .map(|&kind| Step::Questionnaire { scope: "start".into(), kind, sections_played: Vec::new() })
+            .collect();
+        steps.extend([
             Step::BaselineSit {
                 duration_s: self.baseline_sit_s,
             },
@@ -414,7 +426,7 @@ impl Protocol {
             Step::Familiarisation {
                 duration_s: self.familiarisation_s,
             },
-        ];
+        ]);
         let practice_policy = self
             .practice_policy
             .clone()
@@ -564,7 +576,7 @@ pub enum Step {
     },
     /// A questionnaire.
     Questionnaire {
-        /// `section-N` or `end`.
+        /// `start`, `section-N` or `end`.
         scope: String,
         /// Which one.
         kind: QuestionnaireKind,

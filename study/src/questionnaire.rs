@@ -18,6 +18,9 @@
 //!   study one, after each section of study two.
 //! - [`QuestionnaireKind::ShortQuestion1`]: at the end of study one; 2, 3 and 4 at the end of
 //!   study two (which section was more difficult, more enjoyable, more intelligent, and why).
+//! - [`QuestionnaireKind::Demographics`]: before the baselines of both studies (the protocol's
+//!   `[start]`): age, sex, weekly hours of exercise and its forms, what section 4.4 reports of
+//!   its participants and splits Increased Engagement by.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
@@ -73,6 +76,18 @@ pub enum ItemKind {
         /// Longest answer accepted, characters.
         max_chars: usize,
     },
+    /// A number typed in: from `min` to `max`, in steps of `step` from `min` (1 for whole
+    /// years, 0.5 for hours), in `unit`.
+    Number {
+        /// Smallest accepted.
+        min: f64,
+        /// Largest accepted.
+        max: f64,
+        /// The answer is `min` plus a whole multiple of this.
+        step: f64,
+        /// What the number counts (`years`, `hours per week`), shown beside the box.
+        unit: String,
+    },
 }
 
 /// One question.
@@ -126,6 +141,8 @@ pub enum AnswerValue {
     Choice(String),
     /// Free text, trimmed.
     Text(String),
+    /// A number in the item's range and steps.
+    Number(f64),
 }
 
 /// A whole questionnaire's answers, every one checked.
@@ -159,6 +176,11 @@ impl ValidAnswers {
                     item: item_id.clone(),
                     value_text: p.to_string(),
                     value_number: Some(f64::from(*p)),
+                }),
+                AnswerValue::Number(x) => rows.push(AnswerRow {
+                    item: item_id.clone(),
+                    value_text: x.to_string(),
+                    value_number: Some(*x),
                 }),
                 AnswerValue::Choice(v) | AnswerValue::Text(v) => rows.push(AnswerRow {
                     item: item_id.clone(),
@@ -360,6 +382,18 @@ impl Questionnaire {
                     ),
                     _ => err(&item.id, None, "one text only".into()),
                 },
+                ItemKind::Number { min, max, step, unit } => match values.as_slice() {
+                    [] => {
+                        if item.required {
+                            err(&item.id, None, format!("required: a number from {min} to {max} ({unit})"));
+                        }
+                    }
+                    [v] => match number_answer(v, *min, *max, *step) {
+                        Ok(x) => answers.push((item.id.clone(), AnswerValue::Number(x))),
+                        Err(why) => err(&item.id, Some(v), format!("{why} ({unit})")),
+                    },
+                    _ => err(&item.id, Some(&values.join(",")), "one number only".into()),
+                },
                 ItemKind::Checklist {
                     options,
                     other,
@@ -469,6 +503,27 @@ impl Questionnaire {
     }
 }
 
+/// A typed number checked against its item: finite (`inf` and `NaN` parse as floats but are no
+/// answer), in [min, max], on a step (within a millionth of one, for decimal input).
+fn number_answer(v: &str, min: f64, max: f64, step: f64) -> Result<f64, String> {
+    let x: f64 = match v.parse() {
+        Ok(x) if f64::is_finite(x) => x,
+        _ => return Err(format!("not a number from {min} to {max}")),
+    };
+    if x < min || x > max {
+        return Err(format!("not from {min} to {max}"));
+    }
+    if step > 0.0 {
+        let k = ((x - min) / step).round();
+        if ((x - min) / step - k).abs() > 1e-6 {
+            return Err(format!("not a step of {step} from {min}"));
+        }
+        // Snap to the step, so that 28.0000001 is stored as 28.
+        return Ok((min + k * step).clamp(min, max));
+    }
+    Ok(x)
+}
+
 fn option_list(options: &[ItemOption]) -> String {
     options
         .iter()
@@ -499,11 +554,13 @@ pub enum QuestionnaireKind {
     /// Which section's robot was more intelligent, and why.
     #[serde(rename = "short-question-4")]
     ShortQuestion4,
+    /// Age, sex, weekly hours of exercise and its forms (section 4.4's participants).
+    Demographics,
 }
 
 impl QuestionnaireKind {
     /// Every questionnaire of the catalogue.
-    pub const ALL: [QuestionnaireKind; 7] = [
+    pub const ALL: [QuestionnaireKind; 8] = [
         QuestionnaireKind::AdjectiveChecklist,
         QuestionnaireKind::PairwiseComparison,
         QuestionnaireKind::Tam,
@@ -511,6 +568,7 @@ impl QuestionnaireKind {
         QuestionnaireKind::ShortQuestion2,
         QuestionnaireKind::ShortQuestion3,
         QuestionnaireKind::ShortQuestion4,
+        QuestionnaireKind::Demographics,
     ];
 
     /// The name used in protocols and ids.
@@ -523,6 +581,7 @@ impl QuestionnaireKind {
             QuestionnaireKind::ShortQuestion2 => "short-question-2",
             QuestionnaireKind::ShortQuestion3 => "short-question-3",
             QuestionnaireKind::ShortQuestion4 => "short-question-4",
+            QuestionnaireKind::Demographics => "demographics",
         }
     }
 
@@ -572,6 +631,7 @@ impl QuestionnaireKind {
             QuestionnaireKind::ShortQuestion2 => ("Which robot?", "Choose one and say why.", which_section_items("sq2", "more challenging/difficult to play against", sections_played)),
             QuestionnaireKind::ShortQuestion3 => ("Which robot?", "Choose one and say why.", which_section_items("sq3", "more enjoyable/fun to play against", sections_played)),
             QuestionnaireKind::ShortQuestion4 => ("Which robot?", "Choose one and say why.", which_section_items("sq4", "more intelligent", sections_played)),
+            QuestionnaireKind::Demographics => ("About you", "These answers are stored with your participant number, not your name.", demographics_items()),
         };
         Questionnaire {
             id,
@@ -587,6 +647,60 @@ impl fmt::Display for QuestionnaireKind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
     }
+}
+
+/// The exercise hours at and above which a participant counts as exercising three hours or
+/// more a week. The seed splits its 16 participants into "more than three hours" (9) and "less
+/// than three hours" (7) and does not say where exactly three falls; here it falls above.
+pub const EXERCISE_SPLIT_HOURS: f64 = 3.0;
+
+/// The forms of exercise offered (value, label): the seed's four most frequent ("jogging,
+/// walking, cardio, and weight training") first, then others common enough to offer (ours).
+pub const EXERCISE_FORMS: [(&str, &str); 8] = [
+    ("jogging", "Jogging / running"),
+    ("walking", "Walking"),
+    ("cardio", "Cardio (machines, classes)"),
+    ("weight_training", "Weight training"),
+    ("cycling", "Cycling"),
+    ("swimming", "Swimming"),
+    ("team_sports", "Team or racket sports"),
+    ("yoga", "Yoga / pilates"),
+];
+
+/// The values of the sex item, in order.
+pub const SEX_OPTIONS: [(&str, &str); 4] = [("female", "Female"), ("male", "Male"), ("another", "Another term"), ("no_answer", "Prefer not to say")];
+
+/// The demographics of section 4.4's participants: `demo.age` (years), `demo.sex`,
+/// `demo.exercise_hours` (hours of physical exercise in a typical week) and
+/// `demo.exercise_forms` (a checklist with 'Others'; optional, so a person who does not
+/// exercise can leave it).
+pub fn demographics_items() -> Vec<Item> {
+    vec![
+        Item {
+            id: "demo.age".into(),
+            prompt: "How old are you?".into(),
+            required: true,
+            kind: ItemKind::Number { min: 18.0, max: 99.0, step: 1.0, unit: "years".into() },
+        },
+        Item {
+            id: "demo.sex".into(),
+            prompt: "What is your sex?".into(),
+            required: true,
+            kind: ItemKind::Choice { options: SEX_OPTIONS.iter().map(|(v, l)| opt(v, l)).collect() },
+        },
+        Item {
+            id: "demo.exercise_hours".into(),
+            prompt: "About how many hours of physical exercise do you do in a typical week?".into(),
+            required: true,
+            kind: ItemKind::Number { min: 0.0, max: 80.0, step: 0.5, unit: "hours per week".into() },
+        },
+        Item {
+            id: "demo.exercise_forms".into(),
+            prompt: "Which forms of exercise do you do? Tick all that apply.".into(),
+            required: false,
+            kind: ItemKind::Checklist { options: EXERCISE_FORMS.iter().map(|(v, l)| opt(v, l)).collect(), other: true, min_selected: 1 },
+        },
+    ]
 }
 
 /// The adjectives of section 4.4, in the seed's order (Fig. 4.5 b).

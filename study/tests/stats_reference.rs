@@ -240,6 +240,20 @@ fn ttest_rel_matches_scipy() {
 }
 
 #[test]
+fn fisher_exact_matches_scipy() {
+    let reference = reference();
+    let mut mismatches = Mismatches::default();
+    for case in cases(&reference, "fisher_exact") {
+        let n = name(case);
+        let t: Vec<Vec<u32>> = serde_json::from_value(case["table"].clone()).unwrap();
+        let ours = stats::fisher_exact([[t[0][0], t[0][1]], [t[1][0], t[1][1]]]);
+        mismatches.check(format!("{n} odds ratio"), ours.odds_ratio, num(&case["odds_ratio"]));
+        mismatches.check(format!("{n} p"), ours.p, num(&case["p"]));
+    }
+    mismatches.assert_none("fisher_exact");
+}
+
+#[test]
 fn ttest_welch_matches_scipy() {
     let reference = reference();
     let mut mismatches = Mismatches::default();

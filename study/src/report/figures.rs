@@ -95,15 +95,15 @@ fn scatter(area: &Area<'_>, title: &str, xd: &str, yd: &str, pts: &[(f64, f64)])
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(e)?;
     // Score variances run to 10⁵–10⁶ points²: plotters' default ten labels of six digits and
-    // decimals ran into each other (Fig. 4.5 a), so fewer labels, in k or M.
+    // decimals ran into each other (Fig. 4.5 a), so fewer labels, in k or M where the axis reaches that far.
     chart
         .configure_mesh()
         .x_desc(xd)
         .y_desc(yd)
         .x_labels(5)
         .y_labels(6)
-        .x_label_formatter(&|v| compact(*v))
-        .y_label_formatter(&|v| compact(*v))
+        .x_label_formatter(&|v| axis_label(*v, x0, x1))
+        .y_label_formatter(&|v| axis_label(*v, y0, y1))
         .label_style((FONT, 11))
         .draw()
         .map_err(e)?;
@@ -419,29 +419,26 @@ pub fn regression(scores: &[PolicyScore]) -> String {
     })
 }
 
-/// An axis label of at most about five characters: `950`, `12.5k`, `130k`, `1.2M`, `0.25`.
-pub fn compact(v: f64) -> String {
-    let a = v.abs();
-    let trim = |s: String| {
-        if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.').to_owned()
-        } else {
-            s
-        }
-    };
+/// A label of an axis running from `lo` to `hi`, short and distinct from its neighbours: in k
+/// or M when the axis reaches 10⁵ or 10⁶, with as many decimals as about five labels over the
+/// range need (`130k`, `-7650`, `0.25`).
+pub fn axis_label(v: f64, lo: f64, hi: f64) -> String {
     if !v.is_finite() {
-        String::new()
-    } else if a >= 1e6 {
-        format!("{}M", trim(format!("{:.1}", v / 1e6)))
-    } else if a >= 1e4 {
-        format!("{:.0}k", v / 1e3)
-    } else if a >= 1e3 {
-        format!("{}k", trim(format!("{:.1}", v / 1e3)))
-    } else if a >= 10.0 || a == 0.0 {
-        format!("{v:.0}")
-    } else {
-        trim(format!("{v:.2}"))
+        return String::new();
     }
+    let reach = lo.abs().max(hi.abs());
+    let (unit, suffix) = if reach >= 1e6 {
+        (1e6, "M")
+    } else if reach >= 1e5 {
+        (1e3, "k")
+    } else {
+        (1.0, "")
+    };
+    let step = ((hi - lo).abs() / unit / 5.0).max(1e-12);
+    let decimals = (-step.log10()).ceil().clamp(0.0, 4.0) as usize;
+    let x = v / unit;
+    let x = if x.abs() < 0.5 * 10f64.powi(-(decimals as i32)) { 0.0 } else { x };
+    format!("{x:.decimals$}{suffix}")
 }
 
 /// A game position's label: `3`, not `3.0`; nothing between whole numbers.

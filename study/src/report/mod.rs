@@ -403,13 +403,15 @@ mod tests {
     }
 
     #[test]
-    fn axis_labels_are_short() {
-        assert_eq!(figures::compact(130_000.0), "130k");
-        assert_eq!(figures::compact(12_600.0), "13k");
-        assert_eq!(figures::compact(2_500.0), "2.5k");
-        assert_eq!(figures::compact(1_240_000.0), "1.2M");
-        assert_eq!(figures::compact(-291.0), "-291");
-        assert_eq!(figures::compact(0.25), "0.25");
-        assert_eq!(figures::compact(0.0), "0");
+    fn axis_labels_are_short_and_distinct() {
+        let l = |v, lo, hi| figures::axis_label(v, lo, hi);
+        assert_eq!(l(130_000.0, 60_000.0, 200_000.0), "130k");
+        assert_eq!(l(1_240_000.0, 0.0, 2_000_000.0), "1.2M");
+        // A narrow axis of large numbers keeps the digits that tell its labels apart.
+        assert_eq!(l(-7650.0, -7900.0, -7550.0), "-7650");
+        assert_eq!(l(-8250.0, -8450.0, -8200.0), "-8250");
+        assert_eq!(l(0.2, 0.0, 1.0), "0.2");
+        assert_eq!(l(0.0, -1.0, 1.0), "0.0");
+        assert_eq!(l(-291.0, -400.0, 1000.0), "-291");
     }
 }

@@ -16,6 +16,7 @@
 //! | [`holm`]                        | `statsmodels` `multipletests(method="holm")` |
 //! | [`welch_t_test`]                | `scipy.stats.ttest_ind(equal_var=False)`    |
 //! | [`random_intercept_regression`] | `statsmodels` `mixedlm(...).fit(reml=True)` |
+//! | [`fisher_exact`]                | `scipy.stats.fisher_exact`, two-sided       |
 //!
 //! Conventions shared by every function:
 //!
@@ -29,6 +30,7 @@
 //!   [`distributions`]); the test statistics are computed here.
 
 pub mod anova;
+pub mod contingency;
 pub mod correlation;
 pub mod descriptive;
 pub mod distributions;
@@ -39,6 +41,7 @@ pub mod regression;
 pub mod ttest;
 
 pub use anova::{one_way_anova, repeated_measures_anova, OneWayAnova, RepeatedMeasuresAnova};
+pub use contingency::{fisher_exact, FisherExact};
 pub use correlation::{pearson, Pearson};
 pub use descriptive::{
     describe, mean, median, sample_sd, sample_variance, standard_error, Summary,

@@ -19,6 +19,8 @@
 //!   of the same section agrees); two impressions within the equal band are "equal";
 //! - the TAM: each item's centre plus the person's acceptance plus the session's enjoyment, with
 //!   answer noise, rounded to the scale;
+//! - demographics (age, sex, weekly exercise and its forms) as drawn with the person
+//!   ([`Demographics`], from the seed's description of its participants);
 //! - adjectives with probabilities that follow enjoyment, challenge and heart rate (Fig. 4.5b:
 //!   higher heart rate went with feeling motivated, intimidated, physically demanded).
 
@@ -33,9 +35,9 @@ use rand_distr::{Distribution, Normal};
 use fencing_policies::attackers::Strategy;
 use fencing_policies::library::PERSON;
 
-pub use population::{AnswerModel, ParticipantPopulation, ParticipantTraits, ResponseStyle, TAM_ITEM_IDS};
+pub use population::{AnswerModel, Demographics, DemographicsModel, ParticipantPopulation, ParticipantTraits, ResponseStyle, TAM_ITEM_IDS};
 
-use crate::questionnaire::{FormAnswers, ItemKind, Questionnaire, QuestionnaireKind, OTHERS};
+use crate::questionnaire::{FormAnswers, ItemKind, Questionnaire, QuestionnaireKind, EXERCISE_FORMS, OTHERS};
 use crate::session::respondent::{Respondent, SectionHistory, SessionHistory};
 
 /// A seeded synthetic participant.
@@ -244,6 +246,16 @@ impl Respondent for SyntheticParticipant {
                         _ => "equal",
                     };
                     form.insert(item.id.clone(), vec![v.into()]);
+                }
+            }
+            QuestionnaireKind::Demographics => {
+                let d = self.traits.demographics;
+                form.insert("demo.age".into(), vec![d.age_years.to_string()]);
+                form.insert("demo.sex".into(), vec![if d.female { "female" } else { "male" }.into()]);
+                form.insert("demo.exercise_hours".into(), vec![d.exercise_hours_per_week.to_string()]);
+                let forms: Vec<String> = EXERCISE_FORMS.iter().zip(d.exercise_forms).filter(|(_, ticked)| *ticked).map(|((v, _), _)| (*v).to_owned()).collect();
+                if !forms.is_empty() {
+                    form.insert("demo.exercise_forms".into(), forms);
                 }
             }
             QuestionnaireKind::ShortQuestion1 => {

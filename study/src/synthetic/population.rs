@@ -21,7 +21,7 @@
 use std::path::{Path, PathBuf};
 
 use fencing_policies::attackers::person::{Dist, PopulationError};
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
@@ -35,6 +35,55 @@ const FITTED: &str = include_str!("../../calibration/participant-population.toml
 /// field to one does not change the other.
 const HEART_STREAM: u64 = 0x4852_5f50_4152_5449;
 const ANSWER_STREAM: u64 = 0x414e_5357_4552_5331;
+const DEMOGRAPHICS_STREAM: u64 = 0x4445_4d4f_4752_4150;
+
+/// Who the participants are (the demographics questionnaire's answers), from section 4.4's
+/// description of its 16 participants. Not fitted: nothing else in the model depends on them
+/// (how a synthetic person plays and answers does not follow from its age, sex or exercise), so
+/// a synthetic study's demographics reproduce the seed's sample and its Increased Engagement
+/// split by exercise group shows no difference by construction.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DemographicsModel {
+    /// Age, years (the seed: M = 28.8, SD = 5.56; the clip to 18–60 is ours).
+    pub age_years: Dist,
+    /// Chance of answering `female` to the sex item, otherwise `male` (the seed: 6 of 16).
+    pub female_share: f32,
+    /// Hours of physical exercise in a typical week, rounded to the half hour (ours: a normal of
+    /// mean 3.15 h and SD 2.5 h clipped to 0–20 h and rounded puts 43.6 % below three hours, the
+    /// seed's 7 of 16 = 43.75 %, and 12 % at zero).
+    pub exercise_hours_per_week: Dist,
+    /// Chance of ticking each form of exercise of
+    /// [`crate::questionnaire::EXERCISE_FORMS`], in its order, for a person who exercises
+    /// (ours: the seed names jogging, walking, cardio and weight training as the most frequent
+    /// and gives no shares).
+    pub exercise_form_chances: [f32; 8],
+}
+
+impl Default for DemographicsModel {
+    fn default() -> Self {
+        DemographicsModel {
+            age_years: Dist::Normal { mean: 28.8, sd: 5.56, lo: 18.0, hi: 60.0 },
+            female_share: 6.0 / 16.0,
+            exercise_hours_per_week: Dist::Normal { mean: 3.15, sd: 2.5, lo: 0.0, hi: 20.0 },
+            exercise_form_chances: [0.45, 0.45, 0.4, 0.4, 0.2, 0.15, 0.15, 0.1],
+        }
+    }
+}
+
+/// One synthetic participant's demographics.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Demographics {
+    /// Whole years.
+    pub age_years: u8,
+    /// `true`: answers `female`; `false`: `male`.
+    pub female: bool,
+    /// Hours per week, a multiple of 0.5.
+    pub exercise_hours_per_week: f32,
+    /// Which of [`crate::questionnaire::EXERCISE_FORMS`] the person does (none when they do not
+    /// exercise).
+    pub exercise_forms: [bool; 8],
+}
 
 /// The seven items of the modified TAM, in the order of Table 4.1.
 pub const TAM_ITEM_IDS: [&str; 7] = ["tam.pu", "tam.peou", "tam.att", "tam.itu", "tam.penj", "tam.de", "tam.ie"];
@@ -97,6 +146,10 @@ pub struct ParticipantPopulation {
     /// How answers follow from the experience, the same for every person (the `[answers]`
     /// table).
     pub answers: AnswerModel,
+    /// Who the participants are (the `[demographics]` table; absent: the seed's study one, as
+    /// [`DemographicsModel::default`] states).
+    #[serde(default)]
+    pub demographics: DemographicsModel,
 }
 
 impl Default for ParticipantPopulation {
@@ -121,6 +174,7 @@ impl Default for ParticipantPopulation {
                 tam_enjoyment_weight: 0.5,
                 equal_band: 0.15,
             },
+            demographics: DemographicsModel::default(),
         }
     }
 }
@@ -160,6 +214,13 @@ impl ParticipantPopulation {
         field("progress_weight", self.answers.progress_weight, -5.0, 5.0)?;
         field("tam_enjoyment_weight", self.answers.tam_enjoyment_weight, -5.0, 5.0)?;
         field("equal_band", self.answers.equal_band, 0.0, 5.0)?;
+        let d = &self.demographics;
+        d.age_years.check("demographics.age_years", 18.0, 99.0)?;
+        d.exercise_hours_per_week.check("demographics.exercise_hours_per_week", 0.0, 80.0)?;
+        field("demographics.female_share", d.female_share, 0.0, 1.0)?;
+        for c in d.exercise_form_chances {
+            field("demographics.exercise_form_chances", c, 0.0, 1.0)?;
+        }
         Ok(())
     }
 
@@ -196,7 +257,23 @@ impl ParticipantPopulation {
         let mut answers = ChaCha8Rng::seed_from_u64(seed ^ ANSWER_STREAM);
         let a = &mut answers;
         let response = ResponseStyle { acceptance: self.acceptance.sample(a), challenge_seeking: self.challenge_seeking.sample(a), model: self.answers };
-        ParticipantTraits { seed, heart_rate, response }
+        let mut who = ChaCha8Rng::seed_from_u64(seed ^ DEMOGRAPHICS_STREAM);
+        let w = &mut who;
+        let d = &self.demographics;
+        let age_years = d.age_years.sample(w).round().clamp(18.0, 99.0) as u8;
+        let female = w.random_bool(f64::from(d.female_share).clamp(0.0, 1.0));
+        let exercise_hours_per_week = ((d.exercise_hours_per_week.sample(w) * 2.0).round() / 2.0).clamp(0.0, 80.0);
+        let mut exercise_forms = [false; 8];
+        for (form, &chance) in exercise_forms.iter_mut().zip(&d.exercise_form_chances) {
+            *form = w.random_bool(f64::from(chance).clamp(0.0, 1.0));
+        }
+        if exercise_hours_per_week == 0.0 {
+            exercise_forms = [false; 8];
+        } else if !exercise_forms.contains(&true) {
+            exercise_forms[1] = true; // Someone who exercises and ticked nothing walks.
+        }
+        let demographics = Demographics { age_years, female, exercise_hours_per_week, exercise_forms };
+        ParticipantTraits { seed, heart_rate, response, demographics }
     }
 }
 
@@ -221,6 +298,8 @@ pub struct ParticipantTraits {
     pub heart_rate: SimulatedHeartRateConfig,
     /// The way of answering.
     pub response: ResponseStyle,
+    /// The demographics questionnaire's answers.
+    pub demographics: Demographics,
 }
 
 #[cfg(test)]
@@ -237,6 +316,29 @@ mod tests {
             assert_eq!(t, p.draw(seed), "the same seed draws the same participant");
         }
         assert_ne!(p.draw(1), p.draw(2));
+    }
+
+    #[test]
+    fn the_demographics_reproduce_the_seeds_participants_in_a_large_sample() {
+        let p = ParticipantPopulation::fitted();
+        let n = 4000;
+        let d: Vec<Demographics> = (0..n).map(|seed| p.draw(seed).demographics).collect();
+        let ages: Vec<f64> = d.iter().map(|d| f64::from(d.age_years)).collect();
+        let mean = ages.iter().sum::<f64>() / n as f64;
+        let sd = (ages.iter().map(|a| (a - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt();
+        assert!((mean - 28.8).abs() < 0.4 && (sd - 5.56).abs() < 0.4, "age {mean} ({sd})");
+        let share = |f: &dyn Fn(&Demographics) -> bool| d.iter().filter(|x| f(x)).count() as f64 / n as f64;
+        assert!((share(&|x| x.female) - 6.0 / 16.0).abs() < 0.03);
+        assert!((share(&|x| f64::from(x.exercise_hours_per_week) < crate::questionnaire::EXERCISE_SPLIT_HOURS) - 7.0 / 16.0).abs() < 0.03);
+        for x in &d {
+            assert_eq!(x.exercise_hours_per_week * 2.0, (x.exercise_hours_per_week * 2.0).round(), "half hours");
+            assert_eq!(x.exercise_hours_per_week > 0.0, x.exercise_forms.contains(&true), "{x:?}");
+        }
+        // The demographics have their own stream: the heart and the answers are as before.
+        let mut other = p;
+        other.demographics.female_share = 1.0;
+        assert_eq!(other.draw(7).heart_rate, p.draw(7).heart_rate);
+        assert_eq!(other.draw(7).response, p.draw(7).response);
     }
 
     #[test]

@@ -140,6 +140,15 @@ fn item_html(item: &Item, errors: Option<&AnswerErrors>, form: Option<&FormAnswe
                 );
             }
         }
+        ItemKind::Number { min, max, step, unit } => {
+            let text = given.first().cloned().unwrap_or_default();
+            let _ = write!(
+                h,
+                "<input type=\"number\" name=\"{name}\" min=\"{min}\" max=\"{max}\" step=\"{step}\" value=\"{}\" inputmode=\"decimal\"> {}",
+                esc(&text),
+                esc(unit)
+            );
+        }
         ItemKind::Text { max_chars } => {
             let text = given.first().cloned().unwrap_or_default();
             let _ = write!(
