@@ -1,6 +1,7 @@
 //! Study protocols: what a session consists of, read from TOML and checked before it starts.
 //!
-//! A protocol is baselines (sit, walk), familiarisation, practice games (slowed, never
+//! A protocol is questionnaires before anything else (`[start]`: the demographics), baselines
+//! (sit, walk), familiarisation, practice games (slowed, never
 //! recorded), then sections of games against one policy each with breaks between games, the
 //! questionnaires after each section and at the end, and how sections are counterbalanced
 //! across participants. `study/protocols/` ships the seed's two studies (section 4.4) and a

@@ -35,6 +35,10 @@ fn study_one_is_four_sections_of_five_with_warm_start_first() {
         p.end_questionnaires,
         vec![QuestionnaireKind::Tam, QuestionnaireKind::ShortQuestion1]
     );
+    // The demographics come first, before the baselines (`[start]`).
+    assert_eq!(p.start_questionnaires, vec![QuestionnaireKind::Demographics]);
+    let keys: Vec<String> = p.plan(0, 1).steps.iter().take(2).map(|s| s.key()).collect();
+    assert_eq!(keys, ["start/demographics", "baseline-sit"]);
     let mut orders = std::collections::BTreeSet::new();
     for participant in 0..6 {
         let plan = p.plan(participant, 1);

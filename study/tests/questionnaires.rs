@@ -154,3 +154,58 @@ fn short_questions_choose_a_section_or_equally() {
         .validate(&form(&[("sq1.change", &[long.as_str()])]))
         .is_err());
 }
+
+fn demographics_form(age: &str, hours: &str) -> FormAnswers {
+    form(&[
+        ("demo.age", &[age]),
+        ("demo.sex", &["female"]),
+        ("demo.exercise_hours", &[hours]),
+        ("demo.exercise_forms", &["jogging", "others"]),
+        ("demo.exercise_forms.other", &["climbing"]),
+    ])
+}
+
+#[test]
+fn demographics_store_numbers_as_numbers_and_the_forms_as_a_checklist() {
+    let q = QuestionnaireKind::Demographics.build("start", &[]);
+    assert_eq!(q.id, "start/demographics");
+    assert_eq!(q.section_number(), None);
+    let v = q.validate(&demographics_form(" 31 ", "2.5")).unwrap();
+    assert_eq!(v.answers[0], ("demo.age".to_owned(), AnswerValue::Number(31.0)));
+    assert_eq!(v.answers[2], ("demo.exercise_hours".to_owned(), AnswerValue::Number(2.5)));
+    let rows = v.to_rows(&q);
+    let row = |item: &str| rows.iter().find(|r| r.item == item).unwrap_or_else(|| panic!("{item}: {rows:?}"));
+    assert_eq!((row("demo.age").value_text.as_str(), row("demo.age").value_number), ("31", Some(31.0)));
+    assert_eq!(row("demo.sex").value_text, "female");
+    assert_eq!(row("demo.exercise_forms.jogging").value_number, Some(1.0));
+    assert_eq!(row("demo.exercise_forms.walking").value_number, Some(0.0));
+    assert_eq!(row("demo.exercise_forms.others_text").value_text, "climbing");
+    // The forms are optional (a person who does not exercise leaves them).
+    let mut f = demographics_form("40", "0");
+    f.remove("demo.exercise_forms");
+    f.remove("demo.exercise_forms.other");
+    assert!(q.validate(&f).is_ok());
+}
+
+#[test]
+fn a_number_that_is_not_one_of_the_items_is_refused_naming_item_value_and_range() {
+    let q = QuestionnaireKind::Demographics.build("start", &[]);
+    for bad_age in ["17", "100", "28.5", "-1", "inf", "NaN", "-inf", "1e400", "thirty", "0x1C", "28,0"] {
+        let e = q.validate(&demographics_form(bad_age, "3")).unwrap_err();
+        assert_eq!(e.0.len(), 1, "{bad_age}: {e}");
+        assert_eq!(e.0[0].field, "demo.age");
+        assert_eq!(e.0[0].value.as_deref(), Some(bad_age));
+        assert!(e.to_string().contains("years"), "{e}");
+    }
+    for bad_hours in ["3.25", "80.5", "-0.5", "nan"] {
+        let e = q.validate(&demographics_form("30", bad_hours)).unwrap_err();
+        assert_eq!(e.0[0].field, "demo.exercise_hours", "{bad_hours}: {e}");
+    }
+    // Decimal input of a whole number is the number; two values are refused.
+    assert!(q.validate(&demographics_form("28.0", "3.50")).is_ok());
+    let mut f = demographics_form("30", "3");
+    f.insert("demo.age".into(), vec!["30".into(), "31".into()]);
+    assert!(q.validate(&f).unwrap_err().to_string().contains("one number only"));
+    f.remove("demo.age");
+    assert!(q.validate(&f).unwrap_err().to_string().contains("required"));
+}

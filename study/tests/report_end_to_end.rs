@@ -367,6 +367,51 @@ fn a_synthetic_study_is_reported_end_to_end() {
         );
     }
 
+    // Demographics (asked at [start], so the leaver answered them too), recomputed from the store.
+    let per_session = |item: &str| -> Vec<(i64, f64)> {
+        store
+            .connection()
+            .prepare("SELECT a.session_id, a.value_number FROM questionnaire_answers a JOIN sessions s ON s.id = a.session_id WHERE s.protocol_name = 'study-one' AND a.item = ?1 ORDER BY a.session_id")
+            .unwrap()
+            .query_map([item], |r| Ok((r.get(0)?, r.get(1)?)))
+            .unwrap()
+            .collect::<Result<_, _>>()
+            .unwrap()
+    };
+    let d = &s1["demographics"];
+    assert_eq!((d["participants"].as_u64(), d["respondents"].as_u64()), (Some(16), Some(16)), "{d}");
+    let ages: Vec<f64> = per_session("demo.age").into_iter().map(|r| r.1).collect();
+    assert_eq!(ages.len(), 16);
+    let age = fencing_study::stats::describe(&ages).unwrap();
+    close(age.mean, &d["age"]["value"]["mean"], "mean age");
+    close(age.sd.unwrap(), &d["age"]["value"]["sd"], "age sd");
+    assert!((18.0..=60.0).contains(&age.min) && (18.0..=60.0).contains(&age.max), "{age:?}");
+    let hours = per_session("demo.exercise_hours");
+    let below = hours.iter().filter(|h| h.1 < 3.0).count();
+    assert_eq!(d["exercise_below_split"].as_u64(), Some(below as u64));
+    assert_eq!(d["exercise_at_or_above_split"].as_u64(), Some((16 - below) as u64));
+    let sex_total: u64 = d["sex"].as_array().unwrap().iter().map(|x| x[1].as_u64().unwrap()).sum();
+    assert_eq!(sex_total, 16, "every respondent has one answer to the sex item");
+    // The IE split: participants with both answers (the leaver has no end TAM).
+    let ie = per_session("tam.ie");
+    let (mut table, mut n) = ([[0u32; 2]; 2], [0u64; 2]);
+    for (session, h) in &hours {
+        if let Some((_, v)) = ie.iter().find(|(s, _)| s == session) {
+            let g = usize::from(*h >= 3.0);
+            n[g] += 1;
+            table[g][usize::from(*v < 4.0)] += 1;
+        }
+    }
+    let split = &d["ie_by_exercise"];
+    for g in 0..2 {
+        assert_eq!(split["groups"][g]["n"].as_u64(), Some(n[g]), "{split}");
+        assert_eq!(split["groups"][g]["agree"].as_u64(), Some(u64::from(table[g][0])), "{split}");
+    }
+    assert_eq!(split["groups"][2]["n"].as_u64(), Some(15));
+    close(fencing_study::stats::fisher_exact(table).p, &split["fisher"]["p"], "IE split Fisher p");
+    assert_eq!(study(&summary, "study-two")["demographics"]["respondents"].as_u64(), Some(10));
+    assert!(study(&summary, "study-two")["demographics"]["ie_by_exercise"].is_null());
+
     // Heart rate: share of counted games above the walking baseline, the dropout game left out.
     let (above, compared): (i64, i64) = store
         .connection()

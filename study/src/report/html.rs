@@ -103,8 +103,15 @@ details.long{margin:0 0 1em}details.long>summary{font-size:13px;color:#444;curso
                         .map(|f| f.1.as_str())
                         .unwrap_or("")
                 };
+                out.push_str("<h3>Participants</h3>");
+                if let Some(t) = by("_demographics") {
+                    table_html(&mut out, t);
+                }
                 out.push_str("<h3>User acceptance</h3>");
                 if let Some(t) = by("_tam_distribution") {
+                    table_html(&mut out, t);
+                }
+                if let Some(t) = by("_ie_by_exercise") {
                     table_html(&mut out, t);
                 }
                 out.push_str("<h3>Heart rate</h3>");

@@ -20,6 +20,7 @@
 
 pub mod bench;
 pub mod data;
+pub mod demographics;
 pub mod features;
 pub mod json;
 pub mod figures;

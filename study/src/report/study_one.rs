@@ -7,6 +7,7 @@ use serde::Serialize;
 
 use super::data::{AnswerRec, StudyData};
 use super::features::{features, FEATURE_NAMES};
+use super::demographics::{self, Demographics};
 use super::open_answers::{open_answers, OpenAnswer};
 use super::prepare::{Exclusion, Prepared};
 use super::{outcome, Outcome};
@@ -279,6 +280,8 @@ pub struct StudyOne {
     pub rankings: Outcome<Rankings>,
     /// Every open-ended answer, per participant (short question 1, the checklists' 'Others').
     pub open_answers: Vec<OpenAnswer>,
+    /// Who took part, and Increased Engagement by exercise group.
+    pub demographics: Demographics,
 }
 
 fn by_participant<'a>(answers: &'a [AnswerRec], p: &Prepared<'_>) -> Vec<&'a AnswerRec> {
@@ -661,6 +664,8 @@ pub fn analyse(p: &Prepared<'_>, data: &StudyData, exclusions: &mut Vec<Exclusio
 
     let style = style(p, data, exclusions);
     let rankings = rankings(p, &answers, exclusions);
+    let ie: BTreeMap<String, f64> = tam_answers.iter().filter(|a| a.item == "tam.ie").filter_map(|a| a.value_number.map(|v| (a.participant.clone(), v))).collect();
+    let demographics = demographics::analyse(p, &answers, Some(&ie), exclusions);
 
     StudyOne {
         study: p.name.clone(),
@@ -684,6 +689,7 @@ pub fn analyse(p: &Prepared<'_>, data: &StudyData, exclusions: &mut Vec<Exclusio
         style,
         rankings,
         open_answers: open_answers(p, data),
+        demographics,
     }
 }
 

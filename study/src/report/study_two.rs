@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 use super::data::{AnswerRec, StudyData};
+use super::demographics::{self, Demographics};
 use super::open_answers::{open_answers, OpenAnswer};
 use super::prepare::{Exclusion, Prepared};
 use super::study_one::TAM_ITEMS;
@@ -104,6 +105,8 @@ pub struct StudyTwo {
     pub crossover: Crossover,
     /// Every open-ended answer, per participant (short question 1, each short question's reason).
     pub open_answers: Vec<OpenAnswer>,
+    /// Who took part (no IE split: the TAM is asked per section, not once at the end).
+    pub demographics: Demographics,
 }
 
 pub fn analyse(p: &Prepared<'_>, data: &StudyData, exclusions: &mut Vec<Exclusion>) -> StudyTwo {
@@ -279,6 +282,7 @@ pub fn analyse(p: &Prepared<'_>, data: &StudyData, exclusions: &mut Vec<Exclusio
         short_questions,
         crossover,
         open_answers: open_answers(p, data),
+        demographics: demographics::analyse(p, &answers, None, exclusions),
     }
 }
 

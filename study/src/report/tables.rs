@@ -5,6 +5,7 @@ use serde::Serialize;
 
 use super::prepare::Exclusion;
 use super::study_one::{StudyOne, HR_GROUPS};
+use super::demographics::Demographics;
 use super::open_answers::OpenAnswer;
 use super::study_two::StudyTwo;
 use super::Outcome;
@@ -617,6 +618,7 @@ pub fn study_one(s: &StudyOne) -> Vec<Table> {
         ));
     }
     out.push(open_answers(&n("open_answers"), &s.open_answers));
+    out.extend(demographics(&n, &s.demographics, true));
     out
 }
 
@@ -800,6 +802,93 @@ pub fn study_two(s: &StudyTwo) -> Vec<Table> {
         rows,
     ));
     out.push(open_answers(&n("open_answers"), &s.open_answers));
+    out.extend(demographics(&n, &s.demographics, false));
+    out
+}
+
+/// The seed's figures beside study one's demographics (section 4.4 describes its 16).
+const SEED_DEMOGRAPHICS: [(&str, &str); 6] = [
+    ("age, years", "M = 28.8, SD = 5.56"),
+    ("sex: female", "6 of 16"),
+    ("sex: male", "10 of 16"),
+    ("exercise < 3 h a week", "7 of 16 (\"less than three hours\")"),
+    ("exercise >= 3 h a week", "9 of 16 (\"more than three hours\")"),
+    ("< 3 h a week", "71 % (\"of those who exercise less than three hours a week\")"),
+];
+
+/// The demographics table, and with `seed` (study one) the seed's figures beside ours and the
+/// Increased Engagement split.
+fn demographics(n: &dyn Fn(&str) -> String, d: &Demographics, seed: bool) -> Vec<Table> {
+    let seed_of = |what: &str| if seed { SEED_DEMOGRAPHICS.iter().find(|s| s.0 == what).map_or(Cell::Missing, |s| Cell::t(s.1)) } else { Cell::Missing };
+    let share = |k: usize| if d.respondents == 0 { Cell::Missing } else { Cell::Share(k as f64 / d.respondents as f64) };
+    let count_row = |what: &str, k: usize| {
+        let mut r = vec![Cell::t(what), Cell::Int(d.respondents as i64), Cell::Int(k as i64), share(k)];
+        r.extend(std::iter::repeat_n(Cell::Missing, 5));
+        r.push(seed_of(what));
+        r
+    };
+    let summary_row = |what: &str, o: &Outcome<crate::stats::Summary>| {
+        let mut r = vec![Cell::t(what)];
+        match &o.value {
+            Some(x) => r.extend([Cell::Int(x.n as i64), Cell::Missing, Cell::Missing, Cell::Num(x.mean), Cell::opt(x.sd), Cell::Num(x.median), Cell::Num(x.min), Cell::Num(x.max)]),
+            None => r.extend([Cell::Int(0), Cell::Missing, Cell::Missing, Cell::Missing, Cell::Missing, Cell::Missing, Cell::Missing, Cell::t(o.undefined.clone().unwrap_or_default())]),
+        }
+        r.push(seed_of(what));
+        r
+    };
+    let mut rows = vec![{
+        let mut r = vec![Cell::t("participants who answered"), Cell::Int(d.participants as i64), Cell::Int(d.respondents as i64)];
+        r.push(if d.participants == 0 { Cell::Missing } else { Cell::Share(d.respondents as f64 / d.participants as f64) });
+        r.extend(std::iter::repeat_n(Cell::Missing, 5));
+        r.push(if seed { Cell::t("16") } else { Cell::Missing });
+        r
+    }];
+    rows.push(summary_row("age, years", &d.age));
+    for (v, k) in &d.sex {
+        let label = crate::questionnaire::SEX_OPTIONS.iter().find(|o| o.0 == v).map_or(v.as_str(), |o| o.1);
+        rows.push(count_row(&format!("sex: {}", label.to_lowercase()), *k));
+    }
+    rows.push(summary_row("weekly exercise, hours", &d.exercise_hours));
+    rows.push(count_row("exercise < 3 h a week", d.exercise_below_split));
+    rows.push(count_row("exercise >= 3 h a week", d.exercise_at_or_above_split));
+    for (v, k) in &d.exercise_forms {
+        let label = crate::questionnaire::EXERCISE_FORMS.iter().find(|o| o.0 == v).map_or("others", |o| o.1);
+        rows.push(count_row(&format!("exercise form: {}", label.to_lowercase()), *k));
+    }
+    let mut out = vec![table(
+        n("demographics"),
+        "Participants (demographics questionnaire): counts and shares of those who answered; the split at three hours puts exactly 3 h with \"3 h or more\" (the seed: \"more than\" / \"less than three hours\")",
+        &["measure", "n", "count", "share", "mean", "SD", "median", "min", "max", "seed"],
+        rows,
+    )];
+    if let Some(ie) = &d.ie_by_exercise {
+        let rows = ie
+            .groups
+            .iter()
+            .enumerate()
+            .map(|(i, g)| {
+                let mut r = vec![Cell::t(&g.group), Cell::Int(g.n as i64), Cell::Int(g.agree as i64), if g.n == 0 { Cell::Missing } else { Cell::Share(g.share_agree) }];
+                match &g.ie.value {
+                    Some(x) => r.extend([Cell::Num(x.mean), Cell::opt(x.sd), Cell::Num(x.median)]),
+                    None => r.extend([Cell::Missing, Cell::Missing, Cell::Missing]),
+                }
+                // The test compares the first two groups; it sits on the "all" row.
+                if i == 2 {
+                    r.extend([Cell::Num(ie.fisher.odds_ratio), Cell::Num(ie.fisher.p)]);
+                } else {
+                    r.extend([Cell::Missing, Cell::Missing]);
+                }
+                r.push(seed_of(&g.group));
+                r
+            })
+            .collect();
+        out.push(table(
+            n("ie_by_exercise"),
+            "Increased Engagement (TAM item IE, end questionnaire) by weekly exercise: agree = 4 or 5; Fisher's exact test (two-sided) of agreeing against the group, odds ratio of < 3 h against >= 3 h",
+            &["group", "n", "agree", "share agreeing", "mean IE", "SD", "median", "odds ratio", "p (Fisher's exact)", "seed"],
+            rows,
+        ));
+    }
     out
 }
 
