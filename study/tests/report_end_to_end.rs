@@ -710,6 +710,21 @@ fn a_synthetic_study_is_reported_end_to_end() {
     assert!(html.contains("<a href=\"tables/study-two_open_answers.csv\">"), "and link their CSV");
     assert!(!html.contains("<details class=\"long\"><summary>Game scores per policy"), "a four-row table is not collapsed");
     assert!(result.tables.iter().all(|p| p.exists()));
+    // Findings first: the seed's headline numbers beside this study's, then the figures, then
+    // the tables, the missing-data rules last.
+    let at = |needle: &str| html.find(needle).unwrap_or_else(|| panic!("{needle} not on the page"));
+    assert!(at("id=\"findings\"") < at("<h2>Figures</h2>") && at("<h2>Figures</h2>") < at("study one (section 4.4.1)") && at("study one (section 4.4.1)") < at("<h2>Missing data</h2>"));
+    assert!(!html[..at("<h2>Figures</h2>")].contains("<details"), "the findings are not collapsed");
+    let findings = summary["findings"].as_array().unwrap();
+    let finding = |what: &str| findings.iter().find(|f| f["finding"].as_str().unwrap().starts_with(what)).unwrap_or_else(|| panic!("{what}: {findings:?}"));
+    let rm = &s1["rm_anova_policies_by_position"]["value"];
+    let across = finding("scores across the policies");
+    assert_eq!(across["seed"], "F = 1.51, p = 0.26 (fits df 3, 12)");
+    assert!(across["this_study"].as_str().unwrap().starts_with(&format!("F({}, {}) = ", rm["df_levels"], rm["df_error"])), "{across}");
+    assert_eq!(finding("score against heuristic")["seed"], "mean 383.5, max 929, min −291");
+    assert_eq!(finding("IE agree among those exercising less")["seed"], "71 %");
+    assert!(finding("participants")["this_study"].as_str().unwrap().starts_with("16 ("));
+    assert!(result.tables.iter().any(|p| p.ends_with("findings.csv")));
     // Every figure is also a standalone SVG file, linked from its caption.
     assert_eq!(result.figures.len(), 6, "{:?}", result.figures);
     for f in &result.figures {

@@ -486,6 +486,18 @@ fn a_person_session_waits_for_answers_that_the_runner_validates() {
     );
     let mut runner = SessionRunner::open(&protocol, &participant, &mut store, options).unwrap();
     let mut player = ScriptedGame::default();
+    // The demographics come first, before the baselines: nothing is played until they are in.
+    let report = runner.run(&mut player).unwrap();
+    assert!(matches!(&report.status, SessionStatus::Suspended(why) if why.contains("start/demographics")), "{:?}", report.status);
+    assert!(player.played.is_empty());
+    let mut about = FormAnswers::new();
+    for (item, value) in [("demo.age", "inf"), ("demo.sex", "female"), ("demo.exercise_hours", "2.5")] {
+        about.insert(item.into(), vec![value.into()]);
+    }
+    let refused = runner.submit_answers("start/demographics", &about).unwrap_err();
+    assert!(refused.to_string().contains("demo.age"), "{refused}");
+    about.insert("demo.age".into(), vec!["27".into()]);
+    runner.submit_answers("start/demographics", &about).unwrap();
     let report = runner.run(&mut player).unwrap();
     assert!(
         matches!(&report.status, SessionStatus::Suspended(why) if why.contains("section-1/adjective-checklist")),
@@ -519,8 +531,9 @@ fn a_person_session_waits_for_answers_that_the_runner_validates() {
             &store,
             "SELECT COUNT(*) FROM events WHERE kind = 'answers_refused'"
         ),
-        1
+        2
     );
+    assert_eq!(count(&store, "SELECT COUNT(*) FROM questionnaire_answers WHERE item = 'demo.age' AND value_number = 27"), 1);
     assert_eq!(count(&store, "SELECT testing_mode FROM sessions"), 0);
 }
 

@@ -13,7 +13,10 @@ use super::{StudyReport, SMOOTHNESS};
 const COLLAPSE_ROWS: usize = 20;
 
 fn table_html(out: &mut String, t: &Table) {
-    let collapsed = t.rows.len() > COLLAPSE_ROWS;
+    table_html_collapsing(out, t, t.rows.len() > COLLAPSE_ROWS);
+}
+
+fn table_html_collapsing(out: &mut String, t: &Table, collapsed: bool) {
     if collapsed {
         let _ = write!(out, "<details class=\"long\"><summary>{} — {} rows (<a href=\"tables/{}.csv\">tables/{}.csv</a>)</summary>", escape(&t.title), t.rows.len(), escape(&t.name), escape(&t.name));
     }
@@ -59,50 +62,44 @@ fn figure(out: &mut String, study: &str, id: &str, caption: &str, svg: &str) {
     );
 }
 
-/// The whole page.
-/// The report page; `synthetic` is (synthetic participants, all participants).
-pub fn page(input: &str, studies: &[StudyReport], exclusions: &Table, rules: &str, synthetic: (usize, usize)) -> String {
+/// The whole page: the findings first (one screen), then every figure, then each study's
+/// tables, then the missing-data rules and what they excluded. `synthetic` is (synthetic
+/// participants, all participants).
+pub fn page(input: &str, studies: &[StudyReport], findings: &Table, exclusions: &Table, rules: &str, synthetic: (usize, usize)) -> String {
     let mut out = String::new();
-    out.push_str("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>Fencing: post-study report</title><style>\
-body{font-family:sans-serif;margin:2em auto;max-width:1200px;color:#222}\
+    out.push_str("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"><title>Fencing: post-study report</title><style>\
+body{font-family:sans-serif;margin:2em auto;max-width:1200px;padding:0 1em;color:#222}\
 h1,h2,h3{font-weight:600}table{border-collapse:collapse;font-size:12px;margin:.4em 0 1.4em}\
 td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}th{background:#f0f0f0}\
 td:first-child,th:first-child,th{text-align:left}figure{margin:0 0 1em}figcaption{font-size:13px;color:#444;margin:.3em 0}\
 .file{color:#888;font-size:11px}.note{background:#f8f8f0;border-left:3px solid #cc9;padding:.4em .8em;font-size:13px}\
 .scroll{max-height:420px;overflow:auto}.wide{overflow-x:auto}td.t{text-align:left}\
 details.long{margin:0 0 1em}details.long>summary{font-size:13px;color:#444;cursor:pointer}\
+figure.svg svg{max-width:100%;height:auto}#findings td{vertical-align:top}\
 </style></head><body>\n");
-    let _ = writeln!(out, "<h1>Fencing: post-study report</h1><p>Input: <code>{}</code>. Studies: {}. Every number below is in <code>summary.json</code>; every table is also a CSV file in <code>tables/</code>.</p>", escape(input), studies.iter().map(|s| escape(s.name())).collect::<Vec<_>>().join(", "));
+    let _ = writeln!(out, "<h1>Fencing: post-study report</h1><p>Input: <code>{}</code>. Studies: {}. Every number below is in <code>summary.json</code>; every table is also a CSV file in <code>tables/</code>, every figure an SVG file in <code>figures/</code>.</p>", escape(input), studies.iter().map(|s| escape(s.name())).collect::<Vec<_>>().join(", "));
     if synthetic.0 > 0 {
         let _ = writeln!(out, "<div class=\"note\" style=\"border-left-color:#c33;background:#fbeeee\"><p><b>Synthetic data.</b> {} of {} participants are synthetic (testing mode): the person model held the bat, the heart rate was simulated and the answers were modelled (<code>sessions.synthetic_participant</code> and <code>games.attacker_record</code> in the store say who each was). Their figures describe the simulation, not people.</p></div>", synthetic.0, synthetic.1);
     }
-    let _ = writeln!(out, "<div class=\"note\"><p><b>Missing data.</b> {}</p><p><b>Gameplay features</b> (section 4.3.3) are computed from the centre of the bat (the midpoint of its two ends) per 10 ms frame: total displacement change |Δx|, |Δy|, |Δz| summed; mean |velocity|, |acceleration|, |jerk| by finite differences; total kinetic energy Σ ½ m |v|² over the frames with an assumed bat mass m = {BAT_MASS_KG} kg; smoothness = {}. The person's bat gives each participant's style; the robot's bat gives each policy's style (PCA of standardised per-game features).</p><p>\"undefined\" marks a statistic that is not defined for the data (as scipy's nan: zero variance, ties); a test that could not be run at all names the reason.</p></div>", escape(rules), escape(SMOOTHNESS));
-    out.push_str("<h2>Excluded or noted data</h2><div class=\"scroll\">");
-    table_html(&mut out, exclusions);
-    out.push_str("</div>\n");
+    out.push_str("<h2 id=\"findings-heading\">Findings</h2>");
+    let _ = writeln!(out, "<div id=\"findings\">");
+    table_html_collapsing(&mut out, findings, false);
+    out.push_str("</div>\n<h2>Figures</h2>\n");
+    for s in studies {
+        let (summary_study, figures) = match s {
+            StudyReport::One { summary, figures, .. } => (&summary.study, figures),
+            StudyReport::Two { summary, figures, .. } => (&summary.study, figures),
+        };
+        for f in figures {
+            figure(&mut out, summary_study, &f.0, &format!("{}: {}", summary_study, f.1), &f.2);
+        }
+    }
+    out.push_str("<p class=\"note\">The tables of each study follow; the missing-data rules and everything they excluded are at the end of the page.</p>\n");
     for s in studies {
         match s {
-            StudyReport::One {
-                summary,
-                tables,
-                figures,
-            } => {
+            StudyReport::One { summary, tables, .. } => {
                 let _ = writeln!(out, "<h2>{} — study one (section 4.4.1)</h2><p>{} participants ({} complete), {} counted games, policies: {}.</p>", escape(&summary.study), summary.participants, summary.participants_complete, summary.games_counted, escape(&summary.policies.join(", ")));
                 let by = |name: &str| tables.iter().find(|t| t.name.ends_with(name));
-                let fig = |id: &str| {
-                    figures
-                        .iter()
-                        .find(|f| f.0 == id)
-                        .map(|f| f.2.as_str())
-                        .unwrap_or("")
-                };
-                let cap = |id: &str| {
-                    figures
-                        .iter()
-                        .find(|f| f.0 == id)
-                        .map(|f| f.1.as_str())
-                        .unwrap_or("")
-                };
                 out.push_str("<h3>Participants</h3>");
                 if let Some(t) = by("_demographics") {
                     table_html(&mut out, t);
@@ -121,7 +118,6 @@ details.long{margin:0 0 1em}details.long>summary{font-size:13px;color:#444;curso
                 if let Some(t) = by("_adjectives_by_heart_rate") {
                     table_html(&mut out, t);
                 }
-                figure(&mut out, &summary.study, "fig-4-5b", cap("fig-4-5b"), fig("fig-4-5b"));
                 out.push_str("<div class=\"scroll\">");
                 if let Some(t) = by("_heart_rate_sections") {
                     table_html(&mut out, t);
@@ -131,14 +127,12 @@ details.long{margin:0 0 1em}details.long>summary{font-size:13px;color:#444;curso
                     table_html(&mut out, t);
                 }
                 out.push_str("</div><h3>The human learning effect</h3>");
-                figure(&mut out, &summary.study, "fig-4-5c", cap("fig-4-5c"), fig("fig-4-5c"));
                 for name in ["_policy_scores", "_scores_by_position", "_best_participant", "_score_anovas"] {
                     if let Some(t) = by(name) {
                         table_html(&mut out, t);
                     }
                 }
                 out.push_str("<h3>Human performance</h3>");
-                figure(&mut out, &summary.study, "fig-4-5a", cap("fig-4-5a"), fig("fig-4-5a"));
                 for name in [
                     "_spread_correlations",
                     "_score_spread",
@@ -158,7 +152,6 @@ details.long{margin:0 0 1em}details.long>summary{font-size:13px;color:#444;curso
                         if let Some(r) = &summary.style.robot.value {
                             let _ = write!(out, "<p>The first three components keep {} % of the variance ({} games).</p>", fmt_num(r.retained_variance_3 * 100.0), r.games);
                         }
-                        figure(&mut out, &summary.study, "fig-style", cap("fig-style"), fig("fig-style"));
                     }
                 }
                 for name in ["_robot_style_pca", "_robot_style_components"] {
@@ -175,7 +168,6 @@ details.long{margin:0 0 1em}details.long>summary{font-size:13px;color:#444;curso
                             r.participants,
                             escape(&r.method)
                         );
-                        figure(&mut out, &summary.study, "fig-4-6", cap("fig-4-6"), fig("fig-4-6"));
                     }
                     None => {
                         let _ = write!(
@@ -191,21 +183,17 @@ details.long{margin:0 0 1em}details.long>summary{font-size:13px;color:#444;curso
                     }
                 }
             }
-            StudyReport::Two {
-                summary,
-                tables,
-                figures,
-            } => {
+            StudyReport::Two { summary, tables, .. } => {
                 let _ = writeln!(out, "<h2>{} — study two (section 4.4.2)</h2><p>{} participants ({} complete), {} counted games, policies: {}.</p>", escape(&summary.study), summary.participants, summary.participants_complete, summary.games_counted, escape(&summary.policies.join(", ")));
-                for f in figures {
-                    figure(&mut out, &summary.study, &f.0, &f.1, &f.2);
-                }
                 for t in tables {
                     table_html(&mut out, t);
                 }
             }
         }
     }
+    let _ = writeln!(out, "<h2>Missing data</h2><div class=\"note\"><p>{}</p><p><b>Gameplay features</b> (section 4.3.3) are computed from the centre of the bat (the midpoint of its two ends) per 10 ms frame: total displacement change |Δx|, |Δy|, |Δz| summed; mean |velocity|, |acceleration|, |jerk| by finite differences; total kinetic energy Σ ½ m |v|² over the frames with an assumed bat mass m = {BAT_MASS_KG} kg; smoothness = {}. The person's bat gives each participant's style; the robot's bat gives each policy's style (PCA of standardised per-game features).</p><p>\"undefined\" marks a statistic that is not defined for the data (as scipy's nan: zero variance, ties); a test that could not be run at all names the reason.</p></div>", escape(rules), escape(SMOOTHNESS));
+    out.push_str("<h3>Excluded or noted data</h3>");
+    table_html(&mut out, exclusions);
     out.push_str("</body></html>\n");
     out
 }

@@ -7,7 +7,9 @@
 //! study's kind comes from its protocol name, `study-one` / `study-two`, or else from its number
 //! of policies) and writes into the output directory:
 //!
-//! - `report.html`: one self-contained page, figures as inline SVG drawn with plotters;
+//! - `report.html`: one self-contained page: first the findings (each of the seed's headline
+//!   numbers beside this study's, [`findings`]), then the figures (inline SVG drawn with
+//!   plotters), then each study's tables, then the missing-data rules and what they excluded;
 //! - `summary.json`: every number of the report, in the analyses' structure (a statistic that
 //!   is undefined for the data, as scipy's nan, is `null`; an infinite one is the string `"inf"`
 //!   or `"-inf"`, [`json`]; a test that could not be run has `value: null` and
@@ -24,6 +26,7 @@ pub mod demographics;
 pub mod features;
 pub mod json;
 pub mod figures;
+pub mod findings;
 pub mod html;
 pub mod markup;
 pub mod open_answers;
@@ -308,8 +311,10 @@ pub fn report_with(
         reason: e.to_string(),
     })?;
     let exclusion_table = tables::exclusions(&exclusions);
+    let findings = findings::findings(&studies);
+    let findings_table = tables::findings(&findings);
     let mut table_paths = Vec::new();
-    for t in std::iter::once(&exclusion_table).chain(studies.iter().flat_map(|s| s.tables())) {
+    for t in [&findings_table, &exclusion_table].into_iter().chain(studies.iter().flat_map(|s| s.tables())) {
         let path = tables_dir.join(format!("{}.csv", t.name));
         write_csv(&path, t)?;
         table_paths.push(path);
@@ -327,7 +332,7 @@ pub fn report_with(
             figure_paths.push(path);
         }
     }
-    let html = html::page(&label, &studies, &exclusion_table, RULES, synthetic_counts);
+    let html = html::page(&label, &studies, &findings_table, &exclusion_table, RULES, synthetic_counts);
     let html_path = out_dir.join("report.html");
     write(&html_path, html.as_bytes())?;
 
@@ -355,6 +360,7 @@ pub fn report_with(
         "participants": synthetic_counts.1,
         "synthetic_participants": synthetic_counts.0,
         "synthetic_data": if synthetic_counts.0 > 0 { format!("{} of {} participants are synthetic (testing mode: the person model plays, the heart rate is simulated, the answers are modelled); their figures describe the simulation, not people", synthetic_counts.0, synthetic_counts.1) } else { "none: every participant is a person".to_owned() },
+        "findings": findings,
         "exclusions": exclusions,
         "studies": json_studies,
         "tables": table_paths.iter().map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned())).collect::<Vec<_>>(),

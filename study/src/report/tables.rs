@@ -892,6 +892,16 @@ fn demographics(n: &dyn Fn(&str) -> String, d: &Demographics, seed: bool) -> Vec
     out
 }
 
+/// The findings of the report's first screen.
+pub fn findings(findings: &[super::findings::Finding]) -> Table {
+    table(
+        "findings".into(),
+        "Findings: the seed's headline numbers (section 4.4, as printed) beside this study's",
+        &["study", "finding", "seed", "this study"],
+        findings.iter().map(|f| vec![Cell::t(&f.study), Cell::t(&f.finding), Cell::t(&f.seed), Cell::t(&f.this_study)]).collect(),
+    )
+}
+
 /// The open-ended answers, one row each, by participant.
 fn open_answers(name: &str, answers: &[OpenAnswer]) -> Table {
     table(
