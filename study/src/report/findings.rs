@@ -84,7 +84,7 @@ fn study_one(s: &StudyOne, out: &mut Vec<Finding>) {
     for (item, seed) in SEED_TAM_AGREE {
         let Some(t) = s.tam.iter().find(|t| t.item == item) else { continue };
         let agree = t.counts[3] + t.counts[4];
-        add(&format!("TAM {}: agree or strongly agree (end of session)", t.name), seed, share(agree, t.n));
+        add(&format!("TAM {}: agree or strongly agree", t.name), seed, share(agree, t.n));
     }
     if let Some(ie) = &d.ie_by_exercise {
         let g = &ie.groups[0];
@@ -141,7 +141,10 @@ fn study_two(s: &StudyTwo, out: &mut Vec<Finding>) {
     let mut add = |finding: String, seed: &str, this_study: String| {
         out.push(Finding { study: s.study.clone(), finding, seed: seed.to_owned(), this_study });
     };
-    for p in &s.scores {
+    // The baseline (the heuristic) first, as the seed reports it.
+    let mut scores: Vec<&super::study_two::PolicyScore> = s.scores.iter().collect();
+    scores.sort_by_key(|p| (p.policy != s.policy_a, p.policy != s.policy_b, p.policy.clone()));
+    for p in scores {
         let seed = SEED_STUDY_TWO.iter().find(|x| x.0 == p.policy);
         add(
             format!("score against {}", p.policy),

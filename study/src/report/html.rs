@@ -75,15 +75,36 @@ td:first-child,th:first-child,th{text-align:left}figure{margin:0 0 1em}figcaptio
 .file{color:#888;font-size:11px}.note{background:#f8f8f0;border-left:3px solid #cc9;padding:.4em .8em;font-size:13px}\
 .scroll{max-height:420px;overflow:auto}.wide{overflow-x:auto}td.t{text-align:left}\
 details.long{margin:0 0 1em}details.long>summary{font-size:13px;color:#444;cursor:pointer}\
-figure.svg svg{max-width:100%;height:auto}#findings td{vertical-align:top}\
+figure.svg svg{max-width:100%;height:auto}#findings td{vertical-align:top;padding:1px 6px}#findings table{width:100%}#findings td:first-child{width:38%}#findings td:nth-child(2){width:24%}\
 </style></head><body>\n");
     let _ = writeln!(out, "<h1>Fencing: post-study report</h1><p>Input: <code>{}</code>. Studies: {}. Every number below is in <code>summary.json</code>; every table is also a CSV file in <code>tables/</code>, every figure an SVG file in <code>figures/</code>.</p>", escape(input), studies.iter().map(|s| escape(s.name())).collect::<Vec<_>>().join(", "));
     if synthetic.0 > 0 {
         let _ = writeln!(out, "<div class=\"note\" style=\"border-left-color:#c33;background:#fbeeee\"><p><b>Synthetic data.</b> {} of {} participants are synthetic (testing mode): the person model held the bat, the heart rate was simulated and the answers were modelled (<code>sessions.synthetic_participant</code> and <code>games.attacker_record</code> in the store say who each was). Their figures describe the simulation, not people.</p></div>", synthetic.0, synthetic.1);
     }
     out.push_str("<h2 id=\"findings-heading\">Findings</h2>");
-    let _ = writeln!(out, "<div id=\"findings\">");
-    table_html_collapsing(&mut out, findings, false);
+    // One table per study without the study column, so that the findings fit a screen; the
+    // CSV keeps the column.
+    let _ = writeln!(out, "<div id=\"findings\"><p class=\"file\">The seed's figures are quoted as section 4.4 prints them; every number of this study is also in the tables below (<a href=\"tables/findings.csv\">tables/findings.csv</a>).</p>");
+    for s in studies {
+        let rows: Vec<Vec<Cell>> = findings.rows.iter().filter(|r| matches!(r.first(), Some(Cell::Text(t)) if t == s.name())).map(|r| r[1..].to_vec()).collect();
+        let kind = match s {
+            StudyReport::One { .. } => "study one, section 4.4.1",
+            StudyReport::Two { .. } => "study two, section 4.4.2",
+        };
+        let _ = write!(out, "<h3>{} ({kind})</h3><div class=\"wide\"><table><thead><tr>", escape(s.name()));
+        for c in &findings.columns[1..] {
+            let _ = write!(out, "<th>{}</th>", escape(c));
+        }
+        out.push_str("</tr></thead><tbody>");
+        for r in rows {
+            out.push_str("<tr>");
+            for c in r {
+                let _ = write!(out, "<td class=\"t\">{}</td>", c.html());
+            }
+            out.push_str("</tr>");
+        }
+        out.push_str("</tbody></table></div>\n");
+    }
     out.push_str("</div>\n<h2>Figures</h2>\n");
     for s in studies {
         let (summary_study, figures) = match s {
