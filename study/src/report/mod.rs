@@ -292,7 +292,12 @@ pub fn report_with(
                 let figures = vec![(
                     "fig-study-two-regression".to_owned(),
                     "Study two: score against the game's position, per policy, with the least-squares line.".to_owned(),
-                    figures::regression(&summary.scores),
+                    // The baseline (the heuristic) first, as in the findings and the seed.
+                    figures::regression(&{
+                        let mut scores = summary.scores.clone();
+                        scores.sort_by_key(|p| (p.policy != summary.policy_a, p.policy.clone()));
+                        scores
+                    }),
                 )];
                 let tables = tables::study_two(&summary);
                 studies.push(StudyReport::Two {
