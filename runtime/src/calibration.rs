@@ -222,6 +222,7 @@ pub fn synthetic_study(library: &Library, settings: &SimulationSettings, defende
                     settings: *settings,
                     wav_dir: None,
                     rrd_dir: None,
+                    viewer: None,
                 };
                 let r = simulate(&request, library, |_, _| {}).map(|report| report.games.iter().map(|g| i64::from(g.score.total)).collect()).map_err(|e| e.to_string());
                 results.lock().unwrap_or_else(|e| e.into_inner())[p] = Some(r);

@@ -14,6 +14,10 @@ static ALLOCATOR: fencing_runtime::alloc_count::CountingAllocator = fencing_runt
 #[derive(Parser)]
 #[command(name = "fencing", version, about = "Fencing: a realtime runtime for a competitive human-robot game")]
 struct Cli {
+    /// More log on stderr: -v debug, -vv trace (`RUST_LOG` overrides, e.g.
+    /// `RUST_LOG=fencing_study=debug`).
+    #[arg(short, long, action = clap::ArgAction::Count, global = true)]
+    verbose: u8,
     #[command(subcommand)]
     command: Command,
 }
@@ -59,7 +63,9 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let result = match Cli::parse().command {
+    let cli = Cli::parse();
+    fencing_runtime::progress::init_logging(cli.verbose);
+    let result = match cli.command {
         Command::HeartRate(args) => cli::heart_rate::run(args),
         Command::Tracker(args) => cli::tracker::run(args),
         Command::Track(args) => cli::track::run(args),

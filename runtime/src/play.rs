@@ -36,6 +36,8 @@ pub struct PlayRequest {
     pub audio: String,
     /// Where to write the game's rerun recording, if anywhere.
     pub rrd: Option<std::path::PathBuf>,
+    /// A live viewer the recording is streamed to as well (with `rrd` only).
+    pub viewer: Option<std::sync::Arc<crate::viewer::Viewer>>,
 }
 
 /// How a realtime run went.
@@ -124,7 +126,7 @@ pub fn play_realtime(request: &PlayRequest) -> Result<PlayReport, String> {
     let mut recorder = match &request.rrd {
         Some(path) => {
             let name = format!("{} vs person, seed {}", request.defender, request.seed);
-            let config = RecorderConfig { path: path.clone(), name, arena: request.arena, rules, queue_capacity: DEFAULT_QUEUE_CAPACITY };
+            let config = RecorderConfig { path: path.clone(), name, arena: request.arena, rules, queue_capacity: DEFAULT_QUEUE_CAPACITY, viewer: request.viewer.clone() };
             Some(Recorder::start(config).map_err(|e| e.to_string())?)
         }
         None => None,

@@ -49,10 +49,9 @@ use std::time::{Duration, Instant};
 use fencing_game::{Arena, BatEnds, Rules, Vec3};
 use fencing_tracking::TrackStatus;
 use rerun::external::re_build_info::CrateVersion;
-use rerun::external::re_log_encoding::encoder::Encoder;
-use rerun::external::re_log_encoding::EncodingOptions;
+use rerun::external::re_log_encoding::{Encoder, EncodingOptions};
 use rerun::log::{ChunkBatcherConfig, LogMsg};
-use rerun::sink::LogSink;
+use rerun::sink::{LogSink, MultiSink, SinkFlushError};
 use rerun::RecordingStream;
 use serde::Serialize;
 
@@ -63,8 +62,8 @@ use crate::robot::kinematics::to_pose3;
 use crate::robot::{ArmModel, RobotError, ARM_DOF};
 
 /// The rerun version the recordings are written with; a viewer of the same version opens them
-/// (`pip install rerun-sdk==0.24.1`). Kept beside the dependency's pin in the workspace.
-pub const RERUN_VERSION: &str = "0.24.1";
+/// (`pip install rerun-sdk==0.36.3`). Kept beside the dependency's pin in the workspace.
+pub const RERUN_VERSION: &str = "0.36.3";
 
 /// The queue between the tick and the recorder thread for a realtime game, records: 512 ticks,
 /// 5.12 s at 100 Hz. The recorder only has to keep up on average; a stall of its thread (a
@@ -90,6 +89,8 @@ pub struct RecorderConfig {
     pub rules: Rules,
     /// Capacity of the queue from the tick, records (see [`DEFAULT_QUEUE_CAPACITY`]).
     pub queue_capacity: usize,
+    /// A live viewer to stream to besides the file (`--viewer`; [`crate::viewer`]).
+    pub viewer: Option<std::sync::Arc<crate::viewer::Viewer>>,
 }
 
 /// Why a recording could not be started.
@@ -185,14 +186,20 @@ impl Recorder {
         let model = ArmModel::from_arena(&config.arena).map_err(|source| RecorderError::Arm { path: path.clone(), source })?;
         let sink = RrdFileSink::create(&path)?;
         let file = sink.shared();
-        let (_, store_info, properties, _, hooks) = rerun::RecordingStreamBuilder::new("fencing")
+        let (_, store_info, properties, _, hooks, _) = rerun::RecordingStreamBuilder::new("fencing")
             .recording_name(config.name.clone())
             // Record whatever the RERUN environment variable says: the user asked for this file.
             .enabled(true)
             .into_args();
         // An explicit batcher configuration: rerun's environment variables do not change how
         // a game is recorded.
-        let rec = RecordingStream::new(store_info, properties, Some(ChunkBatcherConfig::DEFAULT), hooks, Box::new(sink))
+        // With a viewer, the file and the viewer each get every message; the viewer's sink never
+        // blocks (see crate::viewer), so the file is written at its own pace whatever it does.
+        let sink: Box<dyn LogSink> = match &config.viewer {
+            Some(viewer) => Box::new(MultiSink::new(vec![Box::new(sink), Box::new(viewer.sink())])),
+            None => Box::new(sink),
+        };
+        let rec = RecordingStream::new(store_info, properties, Some(ChunkBatcherConfig::DEFAULT), hooks, sink)
             .map_err(|e| RecorderError::Rerun { path: path.clone(), message: e.to_string() })?;
         let (producer, consumer) = rtrb::RingBuffer::new(config.queue_capacity);
         let writer = RecordWriter::new(rec, model, config.arena, config.rules);
@@ -320,7 +327,8 @@ impl FileState {
                 let result = encoder
                     .finish()
                     .map_err(|e| e.to_string())
-                    .and_then(|()| encoder.into_inner().into_inner().map_err(|e| e.error().to_string()))
+                    .and_then(|()| encoder.into_inner().map_err(|e| e.to_string()))
+                    .and_then(|w| w.into_inner().map_err(|e| e.error().to_string()))
                     .and_then(|f| f.sync_all().map_err(|e| e.to_string()));
                 if let Err(e) = result {
                     s.error = Some(format!("{path}: cannot finish the recording: {e}"));
@@ -340,7 +348,7 @@ impl RrdFileSink {
     fn create(path: &Path) -> Result<Self, RecorderError> {
         let file = File::create(path).map_err(|source| RecorderError::Create { path: path.to_owned(), source })?;
         // Compressed like rerun's own file sink (LZ4): a 20 s game is a few MB.
-        let encoder = Encoder::new(CrateVersion::LOCAL, EncodingOptions::PROTOBUF_COMPRESSED, BufWriter::new(file))
+        let encoder = Encoder::new_eager(CrateVersion::LOCAL, EncodingOptions::PROTOBUF_COMPRESSED, BufWriter::new(file))
             .map_err(|e| RecorderError::Rerun { path: path.to_owned(), message: e.to_string() })?;
         Ok(Self { state: Arc::new(Mutex::new(FileState { path: path.to_owned(), encoder: Some(encoder), error: None })) })
     }
@@ -365,18 +373,19 @@ impl LogSink for RrdFileSink {
         }
     }
 
-    fn flush_blocking(&self) {
+    /// Flushes the file's buffer; the file has no timeout to honour (a local write either
+    /// completes or fails, and the first failure is kept for the report).
+    fn flush_blocking(&self, _timeout: Duration) -> Result<(), SinkFlushError> {
         let mut s = FileState::lock(&self.state);
-        if s.error.is_some() {
-            return;
+        if let Some(e) = &s.error {
+            return Err(SinkFlushError::failed(e.clone()));
         }
         if let Some(Err(e)) = s.encoder.as_mut().map(|e| e.flush_blocking()) {
-            s.error = Some(format!("{}: cannot write the recording: {e}", s.path.display()));
+            let message = format!("{}: cannot write the recording: {e}", s.path.display());
+            s.error = Some(message.clone());
+            return Err(SinkFlushError::failed(message));
         }
-    }
-
-    fn as_any(&self) -> &dyn std::any::Any {
-        self
+        Ok(())
     }
 }
 
@@ -432,6 +441,9 @@ impl RecordWriter {
     fn write_statics(&self) -> rerun::RecordingStreamResult<()> {
         let rec = &self.rec;
         let a = &self.arena;
+        // The layout the viewer opens on, in the file too (a store of its own beside the
+        // recording's).
+        crate::viewer::blueprint().send(rec, rerun::blueprint::BlueprintActivation { make_active: true, make_default: true })?;
         rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
         rec.log_static(
             "world/arena/target",
@@ -616,7 +628,7 @@ pub fn recorder_bench() -> serde_json::Value {
     let mut buffer = BufferSink::with_capacity(bound);
     play(&mut game, &mut SimulatedClock::starting_at(SIMULATION_START_NS), &mut buffer);
     let path = std::env::temp_dir().join(format!("fencing-recorder-bench-{}.rrd", std::process::id()));
-    let config = RecorderConfig { path: path.clone(), name: "bench".into(), arena: settings.arena, rules: settings.rules, queue_capacity: bound };
+    let config = RecorderConfig { path: path.clone(), name: "bench".into(), arena: settings.arena, rules: settings.rules, queue_capacity: bound, viewer: None };
     let mut recorder = match Recorder::start(config) {
         Ok(r) => r,
         Err(e) => return json!({ "error": e.to_string() }),

@@ -37,6 +37,8 @@ pub struct SimulateRequest {
     pub wav_dir: Option<std::path::PathBuf>,
     /// Where to write every game's rerun recording (game-NNN-seed-S.rrd), if anywhere.
     pub rrd_dir: Option<std::path::PathBuf>,
+    /// A live viewer every recorded game is streamed to as well (with `rrd_dir` only).
+    pub viewer: Option<std::sync::Arc<crate::viewer::Viewer>>,
 }
 
 /// The outcome of a run. Wall-clock figures are left out on purpose: with the same request the
@@ -87,7 +89,7 @@ pub fn simulate(request: &SimulateRequest, library: &Library, mut progress: impl
                 // 100 Hz, and a simulated game must not lose records to the recorder's pace
                 // (the buffer is allocated before the game, as the BufferSink's is).
                 let queue_capacity = game_ticks_bound(&request.settings);
-                let config = RecorderConfig { path, name, arena: request.settings.arena, rules: request.settings.rules, queue_capacity };
+                let config = RecorderConfig { path, name, arena: request.settings.arena, rules: request.settings.rules, queue_capacity, viewer: request.viewer.clone() };
                 Some(Recorder::start(config).map_err(|e| SetupError::Output(e.to_string()))?)
             }
             None => None,

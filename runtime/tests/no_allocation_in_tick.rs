@@ -89,7 +89,7 @@ fn recording_a_game_allocates_nothing_inside_its_ticks() {
     let dir = tempfile::tempdir().unwrap();
     let settings = SimulationSettings::new(Arena::default(), Rules::default());
     let path = dir.path().join("counted.rrd");
-    let config = RecorderConfig { path, name: "counted".into(), arena: settings.arena, rules: settings.rules, queue_capacity: game_ticks_bound(&settings) };
+    let config = RecorderConfig { path, name: "counted".into(), arena: settings.arena, rules: settings.rules, queue_capacity: game_ticks_bound(&settings), viewer: None };
     let mut recorder = Recorder::start(config).unwrap();
     let (allocations, ticks) = allocations_in_ticks_into("heuristic", "stab", 5, &mut recorder);
     let report = recorder.finish();

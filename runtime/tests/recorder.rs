@@ -25,11 +25,15 @@ struct Contents {
 
 fn read_rrd(path: &Path) -> Contents {
     let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let decoder = re_log_encoding::decoder::Decoder::new(std::io::BufReader::new(file)).unwrap();
+    let decoder = re_log_encoding::DecoderApp::decode_eager(std::io::BufReader::new(file)).unwrap_or_else(|e| panic!("{}: not an .rrd: {e}", path.display()));
     let mut c = Contents::default();
     for msg in decoder {
         let msg = msg.unwrap_or_else(|e| panic!("{}: does not decode: {e}", path.display()));
-        let LogMsg::ArrowMsg(_, arrow) = msg else { continue };
+        // The recording's data; a blueprint (the viewer's layout) is a store of its own.
+        let LogMsg::ArrowMsg(store, arrow) = msg else { continue };
+        if !store.is_recording() {
+            continue;
+        }
         let chunk = rerun::log::Chunk::from_arrow_msg(&arrow).unwrap();
         let entity = chunk.entity_path().to_string().trim_start_matches('/').to_owned();
         *c.rows.entry(entity.clone()).or_default() += chunk.num_rows();
@@ -37,7 +41,7 @@ fn read_rrd(path: &Path) -> Contents {
             c.max_tick = c.max_tick.max(t.times_raw().iter().copied().max().unwrap_or(0));
         }
         let Some(loop_ticks) = chunk.timelines().get(&"loop_tick".into()) else { continue };
-        let values: Vec<&[f64]> = chunk.iter_slices::<f64>(rerun::Scalars::descriptor_scalars()).collect();
+        let values: Vec<&[f64]> = chunk.iter_slices::<f64>(rerun::Scalars::descriptor_scalars().component).collect();
         if !values.is_empty() {
             let series = c.scalars.entry(entity).or_default();
             for (k, v) in loop_ticks.times_raw().iter().zip(values) {
@@ -57,7 +61,7 @@ fn settings(round_ticks: u32) -> SimulationSettings {
 }
 
 fn config(path: &Path, settings: &SimulationSettings, queue_capacity: usize) -> RecorderConfig {
-    RecorderConfig { path: path.to_owned(), name: "test".into(), arena: settings.arena, rules: settings.rules, queue_capacity }
+    RecorderConfig { path: path.to_owned(), name: "test".into(), arena: settings.arena, rules: settings.rules, queue_capacity, viewer: None }
 }
 
 #[test]

@@ -13,9 +13,16 @@ fn fencing(args: &[&str]) -> (bool, String, String) {
 fn a_synthetic_session_is_stored_reported_and_exported() {
     let dir = tempfile::tempdir().unwrap();
     let db = dir.path().join("data/fencing.sqlite");
-    let (ok, stdout, stderr) = fencing(&["session", "--synthetic", "--db", db.to_str().unwrap()]);
+    let rrd = dir.path().join("rrd");
+    let (ok, stdout, stderr) = fencing(&["session", "--synthetic", "--db", db.to_str().unwrap(), "--rrd-dir", rrd.to_str().unwrap()]);
     assert!(ok, "{stderr}");
     assert!(stdout.contains("Completed") && stdout.contains("6 games completed"), "{stdout}");
+    // The log says where the session stands, a line per step.
+    assert!(stderr.contains("step 1 of") && stderr.contains("start/demographics") && stderr.contains(": completed"), "{stderr}");
+    // Every game, practice included, is a rerun file of its own.
+    let files: Vec<String> = std::fs::read_dir(&rrd).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert_eq!(files.iter().filter(|f| f.starts_with("game-") && f.ends_with(".rrd")).count(), 6, "{files:?}");
+    assert!(files.iter().any(|f| f.starts_with("practice-")), "{files:?}");
     assert!(stdout.contains(db.to_str().unwrap()), "it says where the data is: {stdout}");
     assert!(stderr.contains("report.html"), "it says where the report is: {stderr}");
     assert!(stderr.contains("questionnaires answered over HTTP"), "the synthetic participant answers through the page's API: {stderr}");
@@ -86,10 +93,11 @@ fn a_real_participant_session_is_steered_from_the_console() {
     let mut lines = stderr.lines();
     for line in lines.by_ref() {
         let line = line.unwrap();
-        if let Some(url) = line.strip_prefix("experimenter's console: ") {
+        // Log lines (time, level, message): the addresses follow their labels.
+        if let Some((_, url)) = line.split_once("experimenter's console: ") {
             console = Some(url.to_owned());
         }
-        if let Some(t) = line.strip_prefix("console token: ") {
+        if let Some((_, t)) = line.split_once("console token: ") {
             token = Some(t.to_owned());
             break;
         }

@@ -86,3 +86,33 @@ fn on_the_reference_plant_without_bat_contact_the_game_is_the_one_played_before_
     let before = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/simulate_before_the_fast_plant.json")).unwrap();
     assert_eq!(String::from_utf8(out.stdout).unwrap(), before);
 }
+
+/// Progress and the log on stderr: no bar and a line per stage when stderr is not a terminal
+/// (here, a pipe), nothing but JSON on stdout either way; a bar with the rate and time left on
+/// a terminal (a pseudo-terminal from `script`, util-linux); `RUST_LOG` and `-v` set the level.
+#[test]
+fn long_commands_show_a_bar_on_a_terminal_and_log_lines_elsewhere() {
+    let out = Command::new(env!("CARGO_BIN_EXE_fencing")).args(["simulate", "--games", "2", "--seed", "1"]).output().unwrap();
+    assert!(out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("INFO") && stderr.contains("simulate: heuristic vs stab") && stderr.contains("simulate: finished, 2 of 2 games"), "a line per stage: {stderr}");
+    assert!(!stderr.contains('\r') && !stderr.contains("eta"), "no bar off a terminal: {stderr:?}");
+    // -v shows debug lines' level, RUST_LOG overrides it; a bad RUST_LOG is said, not fatal.
+    let quiet = Command::new(env!("CARGO_BIN_EXE_fencing")).env("RUST_LOG", "warn").args(["simulate", "--games", "1"]).output().unwrap();
+    assert!(quiet.status.success() && !String::from_utf8_lossy(&quiet.stderr).contains("INFO"), "{}", String::from_utf8_lossy(&quiet.stderr));
+    let bad = Command::new(env!("CARGO_BIN_EXE_fencing")).env("RUST_LOG", "fencing=loud").args(["simulate", "--games", "1"]).output().unwrap();
+    assert!(bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("is not a filter"), "{}", String::from_utf8_lossy(&bad.stderr));
+    let verbose = Command::new(env!("CARGO_BIN_EXE_fencing")).args(["-v", "simulate", "--games", "1", "--json"]).output().unwrap();
+    assert!(verbose.status.success());
+    serde_json::from_slice::<serde_json::Value>(&verbose.stdout).expect("stdout is the JSON alone");
+
+    // On a terminal: the bar, with its rate and time left.
+    let Ok(tty) = Command::new("script").args(["-qfec", &format!("{} simulate --games 3 --seed 1", env!("CARGO_BIN_EXE_fencing")), "/dev/null"]).output() else {
+        println!("note: no `script` (util-linux): the terminal's bar not tested");
+        return;
+    };
+    assert!(tty.status.success(), "{}", String::from_utf8_lossy(&tty.stderr));
+    let shown = String::from_utf8_lossy(&tty.stdout);
+    assert!(shown.contains("games/s") || shown.contains("/s"), "the bar shows a rate: {shown:?}");
+    assert!(shown.contains("eta"), "and the time left: {shown:?}");
+}

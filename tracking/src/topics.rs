@@ -200,8 +200,28 @@ pub struct CleanupReport {
 /// Remove the stale resources of every dead iceoryx2 node on this machine (processes that
 /// died without dropping their nodes, e.g. after SIGKILL), as iceoryx2's documentation
 /// describes. Safe to call at any time and from several processes at once.
+///
+/// Since iceoryx2 0.10 the cleanup is a node's method: a short-lived node of its own does it (a
+/// node that cannot be created, which leaves nothing to clean with, reports nothing removed).
 pub fn cleanup_dead_nodes() -> CleanupReport {
-    let state = Node::<Ipc>::blocking_cleanup_dead_nodes(Config::global_config(), CLEANUP_WAIT);
+    quiet_iceoryx2_log();
+    match NodeBuilder::new().config(&counted_cleanup_config()).create::<Ipc>() {
+        Ok(node) => cleanup_with(&node),
+        Err(_) => CleanupReport::default(),
+    }
+}
+
+/// The global configuration without iceoryx2 0.10's own cleanups when a node is created and
+/// dropped: they would remove the dead nodes uncounted, and the report says how many there were.
+fn counted_cleanup_config() -> Config {
+    let mut config = Config::global_config().clone();
+    config.global.node.cleanup_dead_nodes_on_creation = false;
+    config.global.node.cleanup_dead_nodes_on_destruction = false;
+    config
+}
+
+fn cleanup_with(node: &Node<Ipc>) -> CleanupReport {
+    let state = node.blocking_cleanup_dead_nodes(CLEANUP_WAIT);
     CleanupReport { removed: state.cleanups, failed: state.failed_cleanups }
 }
 
@@ -222,14 +242,15 @@ fn open_service<T: TopicPayload>(
     quiet_iceoryx2_log();
     let service_name = ServiceName::new(name)
         .map_err(|e| TopicError::InvalidName { kind: T::KIND, name: name.to_owned(), reason: format!("{e:?}") })?;
-    let cleanup = cleanup_dead_nodes();
     let node_name = NodeName::new(node_name)
         .map_err(|e| TopicError::Node { kind: T::KIND, name: name.to_owned(), reason: format!("{e:?}") })?;
     let node = NodeBuilder::new()
+        .config(&counted_cleanup_config())
         .name(&node_name)
         .signal_handling_mode(signals)
         .create::<Ipc>()
         .map_err(|e| TopicError::Node { kind: T::KIND, name: name.to_owned(), reason: e.to_string() })?;
+    let cleanup = cleanup_with(&node);
     let started = Instant::now();
     loop {
         let result = node

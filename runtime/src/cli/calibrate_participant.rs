@@ -75,7 +75,7 @@ pub fn run(args: Args) -> Result<(), String> {
     let arena = config::load_arena(None).map_err(|e| e.to_string())?;
     let rules = config::load_rules(None).map_err(|e| e.to_string())?;
     let settings = SimulationSettings::new(arena, rules);
-    let (report, fitted) = calibrate_participant(&config, &start, &settings, &args.out, &|m| eprintln!("{m}"))?;
+    let (report, fitted) = calibrate_participant(&config, &start, &settings, &args.out, &|m| tracing::info!(target: "fencing", "{m}"))?;
     let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
     let report_path = args.out.join("calibration.json");
     std::fs::write(&report_path, json.clone() + "\n").map_err(|e| format!("{}: {e}", report_path.display()))?;

@@ -57,7 +57,7 @@ pub fn run(args: Args) -> Result<(), String> {
         library = library.with_person_population(fencing_policies::attackers::PersonPopulation::load(path).map_err(|e| e.to_string())?);
     }
     let report: CalibrationReport = calibrate(&config, &library, &settings, &args.out, |p| match p {
-        Progress::Evaluated { evaluation: e, resumed, best } => eprintln!(
+        Progress::Evaluated { evaluation: e, resumed, best } => tracing::info!(target: "fencing", 
             "generation {:>2} candidate {:>3}{}: objective {:>7.3} (best {:>7.3}); {}",
             e.generation,
             e.index,
@@ -66,7 +66,7 @@ pub fn run(args: Args) -> Result<(), String> {
             best,
             line("study", &e.stats)
         ),
-        Progress::Study { what, stats } => eprintln!("{}", line(what, stats)),
+        Progress::Study { what, stats } => tracing::info!(target: "fencing", "{}", line(what, stats)),
     })?;
     let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
     let report_path = args.out.join("calibration.json");

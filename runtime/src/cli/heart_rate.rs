@@ -34,7 +34,7 @@ pub fn run(args: Args) -> Result<(), String> {
         #[cfg(feature = "ble")]
         {
             let report = fencing_runtime::topics::heart_rate_ble::bridge(&service, device.as_deref(), scan_s)?;
-            eprintln!("{service}: {} notifications forwarded from `{}`, {} too long", report.forwarded, report.device, report.too_long);
+            tracing::info!(target: "fencing", "{service}: {} notifications forwarded from `{}`, {} too long", report.forwarded, report.device, report.too_long);
             return Ok(());
         }
         #[cfg(not(feature = "ble"))]
@@ -44,6 +44,6 @@ pub fn run(args: Args) -> Result<(), String> {
         }
     }
     let report = publish_simulated(&service, seed, rate_hz, duration)?;
-    eprintln!("{service}: {} notifications sent, {} without skin contact", report.sent, report.without_contact);
+    tracing::info!(target: "fencing", "{service}: {} notifications sent, {} without skin contact", report.sent, report.without_contact);
     Ok(())
 }

@@ -27,6 +27,19 @@ fn print_json(value: &impl serde::Serialize) -> Result<(), String> {
     Ok(())
 }
 
+/// End a `--viewer` stream at the end of a command (every recording holding it is gone by
+/// then): give the viewer a few seconds to take the rest, and log how the stream went.
+fn close_viewer(viewer: Option<std::sync::Arc<fencing_runtime::viewer::Viewer>>) {
+    let Some(viewer) = viewer else { return };
+    match std::sync::Arc::try_unwrap(viewer) {
+        Ok(v) => {
+            let r = v.close(std::time::Duration::from_secs(5));
+            tracing::info!(target: "fencing", "viewer {}: {} messages forwarded, {} dropped, {}", r.url, r.forwarded, r.dropped, r.state);
+        }
+        Err(v) => tracing::warn!(target: "fencing", "viewer {}: still in use at the end; not closed", v.report().url),
+    }
+}
+
 /// The policy library in `dir`, or the shipped one.
 fn library(dir: Option<PathBuf>) -> Result<fencing_policies::Library, String> {
     match dir {

@@ -28,10 +28,17 @@ pub struct Args {
     /// Write the game's rerun recording to this .rrd file (open with `rerun FILE`).
     #[arg(long)]
     rrd: Option<PathBuf>,
+    /// Stream the game to a rerun viewer as it is played, besides the file: the viewer's
+    /// address (`rerun+http://HOST:PORT/proxy`, or `HOST:PORT`; with no value the local
+    /// viewer's, started with `rerun`). A viewer that is not there or goes away is reported and
+    /// the game goes on.
+    #[arg(long, num_args = 0..=1, default_missing_value = fencing_runtime::viewer::DEFAULT_VIEWER_URL, value_name = "ADDR", requires = "rrd")]
+    viewer: Option<String>,
 }
 
 pub fn run(args: Args) -> Result<(), String> {
-    let Args { defender, service, duration, wait_for_tracker, seed, audio, rrd } = args;
+    let Args { defender, service, duration, wait_for_tracker, seed, audio, rrd, viewer } = args;
+    let viewer = viewer.as_deref().map(fencing_runtime::viewer::Viewer::connect).transpose()?.map(std::sync::Arc::new);
     let request = PlayRequest {
         arena: fencing_game::Arena::default(),
         rules: fencing_game::Rules::default(),
@@ -42,8 +49,12 @@ pub fn run(args: Args) -> Result<(), String> {
         seed,
         audio,
         rrd,
+        viewer: viewer.clone(),
     };
-    let report = play_realtime(&request)?;
+    let report = play_realtime(&request);
+    drop(request);
+    super::close_viewer(viewer);
+    let report = report?;
     super::print_json(&report)?;
     // The summary is printed either way; a recording that failed fails the command.
     match report.recording.as_ref().and_then(|r| r.error.clone()) {

@@ -46,12 +46,25 @@ pub struct Args {
     #[arg(long)]
     arm_params: Option<PathBuf>,
     /// Print JSON instead of text.
+    /// Record every game as a rerun file here (`practice-…` and `game-NNN-POLICY-seed-S.rrd`).
+    #[arg(long)]
+    rrd_dir: Option<PathBuf>,
+    /// Stream every game to a rerun viewer as it is played, besides its file: the viewer's
+    /// address (`rerun+http://HOST:PORT/proxy`, or `HOST:PORT`; with no value the local
+    /// viewer's, started with `rerun`). A viewer that is not there or goes away is reported and
+    /// the session goes on.
+    #[arg(long, num_args = 0..=1, default_missing_value = fencing_runtime::viewer::DEFAULT_VIEWER_URL, value_name = "ADDR", requires = "rrd_dir")]
+    viewer: Option<String>,
     #[arg(long)]
     json: bool,
 }
 
 pub fn run(args: Args) -> Result<(), String> {
-    let Args { protocol, participant, synthetic, db, seed, web, tracker_service, audio, heart_rate_service, arm_params, json } = args;
+    let Args { protocol, participant, synthetic, db, seed, web, tracker_service, audio, heart_rate_service, arm_params, rrd_dir, viewer, json } = args;
+    let viewer = viewer.as_deref().map(fencing_runtime::viewer::Viewer::connect).transpose()?.map(std::sync::Arc::new);
+    if let Some(dir) = &rrd_dir {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
+    }
     let library = fencing_policies::Library::shipped();
     let known = library.names(fencing_policies::Role::Defender);
     let protocol = match protocol {
@@ -61,8 +74,12 @@ pub fn run(args: Args) -> Result<(), String> {
     let participant = ParticipantId::parse(&participant).map_err(|e| e.to_string())?;
     let web = web.unwrap_or_else(|| if synthetic { ([127, 0, 0, 1], 0).into() } else { ([127, 0, 0, 1], 8080).into() });
     let arm_params = arm_params.as_deref().map(fencing_runtime::sysid::ArmParams::load).transpose()?;
-    let request = SessionRequest { protocol, participant, synthetic, db, seed, web, tracker_service, audio, heart_rate_service, arm_params };
-    let report = fencing_runtime::session::run(&request)?;
+    let recording = fencing_runtime::session::player::GameRecording { dir: rrd_dir, viewer: viewer.clone() };
+    let request = SessionRequest { protocol, participant, synthetic, db, seed, web, tracker_service, audio, heart_rate_service, arm_params, recording };
+    let report = fencing_runtime::session::run(&request);
+    drop(request);
+    super::close_viewer(viewer);
+    let report = report?;
     if json {
         super::print_json(&report)?;
     } else {
@@ -74,8 +91,8 @@ pub fn run(args: Args) -> Result<(), String> {
     }
     let out = report.db_path.parent().unwrap_or(Path::new(".")).join("report");
     match report_with(ReportInput::Db(report.db_path.clone()), &out, false) {
-        Ok(r) => eprintln!("report: {}", r.html.display()),
-        Err(e) => eprintln!("report not written: {e}"),
+        Ok(r) => tracing::info!(target: "fencing", "report: {}", r.html.display()),
+        Err(e) => tracing::error!(target: "fencing", "report not written: {e}"),
     }
     Ok(())
 }

@@ -6,6 +6,7 @@ use fencing_policies::attackers::PersonPopulation;
 use fencing_runtime::config;
 use fencing_runtime::game_loop::setup::SimulationSettings;
 use fencing_runtime::robot::{ContactModel, PlantKind};
+use fencing_runtime::progress::{Display, Progress};
 use fencing_runtime::simulate::{simulate, SimulateRequest};
 
 // The arguments of `fencing simulate`.
@@ -57,13 +58,20 @@ pub struct Args {
     /// The arm's identified parameters (`fencing sysid fit`; default: the runtime's).
     #[arg(long)]
     arm_params: Option<PathBuf>,
+    /// Stream every game (one recording per game, in order) to a rerun viewer as it is played, besides the file: the viewer's
+    /// address (`rerun+http://HOST:PORT/proxy`, or `HOST:PORT`; with no value the local
+    /// viewer's, started with `rerun`). A viewer that is not there or goes away is reported and
+    /// the game goes on.
+    #[arg(long, num_args = 0..=1, default_missing_value = fencing_runtime::viewer::DEFAULT_VIEWER_URL, value_name = "ADDR", requires = "rrd_dir")]
+    viewer: Option<String>,
     /// Print JSON instead of text.
     #[arg(long)]
     json: bool,
 }
 
 pub fn run(args: Args) -> Result<(), String> {
-    let Args { defender, attacker, games, seed, arena, rules, library, speed_scale, wav_dir, rrd_dir, plant, person_population, no_bat_contact, arm_params, json } = args;
+    let Args { defender, attacker, games, seed, arena, rules, library, speed_scale, wav_dir, rrd_dir, plant, person_population, no_bat_contact, arm_params, viewer, json } = args;
+    let viewer = viewer.as_deref().map(fencing_runtime::viewer::Viewer::connect).transpose()?.map(std::sync::Arc::new);
     for dir in wav_dir.iter().chain(rrd_dir.iter()) {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
     }
@@ -83,17 +91,14 @@ pub fn run(args: Args) -> Result<(), String> {
     if no_bat_contact {
         settings.bat_contact = ContactModel::NONE;
     }
-    let request = SimulateRequest { defender, attacker, games, seed, settings, wav_dir, rrd_dir };
-    let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let report = simulate(&request, &library, |done, total| {
-        if terminal {
-            eprint!("\rgame {done}/{total}");
-            if done == total {
-                eprintln!();
-            }
-        }
-    })
-    .map_err(|e| e.to_string())?;
+    let request = SimulateRequest { defender, attacker, games, seed, settings, wav_dir, rrd_dir, viewer: viewer.clone() };
+    let progress = Progress::new("simulate", "games", u64::from(games), Display::for_command(json));
+    progress.stage(&format!("{} vs {}", request.defender, request.attacker));
+    let report = simulate(&request, &library, |_, _| progress.inc(1));
+    progress.finish();
+    drop(request);
+    super::close_viewer(viewer);
+    let report = report.map_err(|e| e.to_string())?;
     if json {
         return super::print_json(&report);
     }

@@ -263,7 +263,7 @@ fn fit(a: FitArgs) -> Result<(), String> {
     }
     let work = a.work.clone().unwrap_or_else(|| a.out.with_extension("fit"));
     let report = sysid::fit(&arena, &config, &recordings, &held_out, &work, |p: FitProgress| {
-        eprintln!(
+        tracing::info!(target: "fencing", 
             "restart {} generation {:>3}: {} candidates ({} on record), best {:.4} mm², step size {:.4}",
             p.restart, p.generation, p.evaluations, p.resumed, p.best_cost_mm2, p.sigma
         )

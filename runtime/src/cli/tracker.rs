@@ -51,9 +51,9 @@ pub fn run(args: Args) -> Result<(), String> {
     };
     let report = run_tracker(&options, |name| {
         if simulated_clock {
-            eprintln!("fencing tracker: recording {rate_hz} Hz on the simulated clock ({})", strategy.name());
+            tracing::info!(target: "fencing", "fencing tracker: recording {rate_hz} Hz on the simulated clock ({})", strategy.name());
         } else {
-            eprintln!("fencing tracker: publishing on {name} at {rate_hz} Hz ({})", strategy.name());
+            tracing::info!(target: "fencing", "fencing tracker: publishing on {name} at {rate_hz} Hz ({})", strategy.name());
         }
     })
     .map_err(|e| e.to_string())?;

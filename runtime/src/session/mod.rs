@@ -50,6 +50,8 @@ pub struct SessionRequest {
     pub heart_rate_service: Option<String>,
     /// The simulated arm's identified parameters; `None`: the runtime's defaults.
     pub arm_params: Option<crate::controller::ArmParams>,
+    /// Every game's rerun recording, and the live viewer (`--rrd-dir`, `--viewer`).
+    pub recording: player::GameRecording,
 }
 
 /// How long the synthetic participant waits for a questionnaire before it gives up: longer than
@@ -98,14 +100,14 @@ pub fn run(request: &SessionRequest) -> Result<SessionReport, String> {
                 result
             })
             .map_err(|e| format!("cannot start the synthetic participant: {e}"))?;
-        let mut player = SimulatedGamePlayer::new(library, settings).with_live(options.live.clone());
+        let mut player = SimulatedGamePlayer::new(library, settings).with_live(options.live.clone()).with_recording(request.recording.clone());
         let result = session::run_session(protocol, participant, &mut store, &mut player, options);
         console.session_ended();
         let answered = answering.join().map_err(|_| "the synthetic participant panicked".to_owned())?;
         console.stop().map_err(|e| e.to_string())?;
         let report = result.map_err(|e| e.to_string())?;
         let answered = answered.map_err(|e| e.to_string())?;
-        eprintln!("synthetic participant: {} questionnaires answered over HTTP ({} requests)", answered.answered, answered.requests);
+        tracing::info!(target: "fencing", "synthetic participant: {} questionnaires answered over HTTP ({} requests)", answered.answered, answered.requests);
         Ok(report)
     } else {
         let audio: fencing_audio::SinkSpec = request.audio.parse().map_err(|e: fencing_audio::AudioError| format!("--audio {}: {e}", request.audio))?;
@@ -118,10 +120,10 @@ pub fn run(request: &SessionRequest) -> Result<SessionReport, String> {
         opening(&options.live);
         let (console, respondent, commands) = WebConsole::start(request.web, options.live.clone(), Box::new(session::Person), false).map_err(|e| e.to_string())?;
         announce(&console);
-        eprintln!("waiting for Start on the console; heart rate: {hr_name}");
+        tracing::info!(target: "fencing", "waiting for Start on the console; heart rate: {hr_name}");
         options.respondent = Box::new(respondent);
         options.commands = Box::new(commands);
-        let mut player = TrackedGamePlayer::new(library, settings, request.tracker_service.clone(), 30.0, audio).with_live(options.live.clone());
+        let mut player = TrackedGamePlayer::new(library, settings, request.tracker_service.clone(), 30.0, audio).with_live(options.live.clone()).with_recording(request.recording.clone());
         let result = session::run_session(protocol, participant, &mut store, &mut player, options);
         console.session_ended();
         console.stop().map_err(|e| e.to_string())?;
@@ -130,7 +132,7 @@ pub fn run(request: &SessionRequest) -> Result<SessionReport, String> {
 }
 
 fn announce(console: &WebConsole) {
-    eprintln!("participant's page: {}", console.participant_url());
-    eprintln!("experimenter's console: {}", console.console_url());
-    eprintln!("console token: {}", console.token());
+    tracing::info!(target: "fencing", "participant's page: {}", console.participant_url());
+    tracing::info!(target: "fencing", "experimenter's console: {}", console.console_url());
+    tracing::info!(target: "fencing", "console token: {}", console.token());
 }

@@ -63,7 +63,7 @@ pub fn bridge(service: &str, device: Option<&str>, scan_s: f64) -> Result<Bridge
         strap.discover_services().await.map_err(|e| ble(&format!("`{name}`: cannot discover services"), e))?;
         let measurement = strap.characteristics().into_iter().find(|c| c.uuid == HEART_RATE_MEASUREMENT).ok_or_else(|| format!("BLE: `{name}` has no Heart Rate Measurement characteristic"))?;
         strap.subscribe(&measurement).await.map_err(|e| ble(&format!("`{name}`: cannot subscribe"), e))?;
-        eprintln!("BLE: forwarding `{name}` to {service}");
+        tracing::info!(target: "fencing", "BLE: forwarding `{name}` to {service}");
         let mut notifications = strap.notifications().await.map_err(|e| ble(&format!("`{name}`: no notification stream"), e))?;
         let mut report = BridgeReport { device: name, ..Default::default() };
         loop {
@@ -85,7 +85,7 @@ pub fn bridge(service: &str, device: Option<&str>, scan_s: f64) -> Result<Bridge
                 }
                 Ok(Some(_)) => {}
                 Ok(None) => {
-                    eprintln!("BLE: `{}` stopped notifying (disconnected)", report.device);
+                    tracing::info!(target: "fencing", "BLE: `{}` stopped notifying (disconnected)", report.device);
                     break;
                 }
                 Err(_) => {}

@@ -32,7 +32,6 @@ pub mod style;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -147,42 +146,37 @@ impl TrainConfig {
     }
 }
 
-/// What the run is doing now, for the progress line.
+/// What the run is doing now: a bar on a terminal, a log line per stage otherwise
+/// ([`crate::progress`]); nothing at all when `quiet`.
 struct Progress {
-    total: usize,
-    done: AtomicUsize,
-    start: Instant,
-    last_print: std::sync::Mutex<Instant>,
-    quiet: bool,
+    shown: Option<crate::progress::Progress>,
 }
 
 impl Progress {
     fn new(total: usize, quiet: bool) -> Self {
-        Self { total, done: AtomicUsize::new(0), start: Instant::now(), last_print: std::sync::Mutex::new(Instant::now()), quiet }
+        Self { shown: (!quiet).then(|| crate::progress::Progress::new("training", "games", total as u64, crate::progress::Display::for_command(false))) }
     }
 
+    /// Games a resumed run had already played.
     fn skip(&self, games: usize) {
-        self.done.fetch_add(games, Ordering::Relaxed);
+        if let Some(p) = &self.shown {
+            p.inc(games as u64);
+        }
     }
 
+    /// One more game of `stage`.
     fn game(&self, stage: &str) {
-        let done = self.done.fetch_add(1, Ordering::Relaxed) + 1;
-        if self.quiet {
-            return;
+        if let Some(p) = &self.shown {
+            p.stage(stage);
+            p.inc(1);
         }
-        let mut last = self.last_print.lock().expect("never poisoned");
-        if last.elapsed().as_secs_f64() < 1.0 && done < self.total {
-            return;
-        }
-        *last = Instant::now();
-        let elapsed = self.start.elapsed().as_secs_f64();
-        let fraction = done as f64 / self.total.max(1) as f64;
-        let width = 30;
-        let filled = ((fraction * width as f64) as usize).min(width);
-        let eta = if done > 0 { elapsed / fraction - elapsed } else { f64::NAN };
-        eprint!("\r[{}{}] {done}/{} games  {}  elapsed {:.0} s  eta {:.0} s   ", "#".repeat(filled), ".".repeat(width - filled), self.total, stage, elapsed, eta);
-        if done >= self.total {
-            eprintln!();
+    }
+}
+
+impl Drop for Progress {
+    fn drop(&mut self) {
+        if let Some(p) = &self.shown {
+            p.finish();
         }
     }
 }
@@ -741,6 +735,7 @@ pub fn train(request: &TrainRequest) -> Result<TrainSummary, String> {
                         settings: ctx.settings,
                         wav_dir: None,
                         rrd_dir: None,
+                    viewer: None,
                     };
                     let r = crate::simulate::simulate(&req, &library, |_, _| progress.game("evaluation")).map_err(|e| e.to_string())?;
                     Ok::<_, String>(EvaluationRow { defender: defender.clone(), attacker: attacker.clone(), games: c.evaluation_games, mean_score: r.mean_score, sd_score: r.sd_score })

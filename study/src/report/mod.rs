@@ -18,7 +18,7 @@
 //! - `figures/<study>_<figure>.svg`: each figure as a standalone SVG file a paper can include
 //!   (the same drawing the page inlines).
 //!
-//! A progress line goes to stderr while it runs. [`report_bench`] times it.
+//! Each stage is a line of the log (`tracing`) while it runs. [`report_bench`] times it.
 
 pub mod bench;
 pub mod data;
@@ -35,7 +35,6 @@ pub mod study_one;
 pub mod study_two;
 pub mod tables;
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -173,24 +172,14 @@ pub fn figure_file_name(study: &str, id: &str) -> String {
 /// The missing-data rules, as the report states them.
 pub const RULES: &str = "A game counts if it was completed, not superseded by a replay, and has a score; aborted games (watchdog, crash) and games the experimenter had replayed are excluded from every analysis and the slot's replayed attempt is used. A participant who lacks a counted game in any slot of the study (e.g. left early) keeps their counted games in the per-game analyses (score summaries, one-way ANOVAs, regressions, heart rate, styles) and is excluded listwise from the analyses that need every condition (repeated-measures ANOVAs, rankings, paired t-tests). A game without any valid heart-rate sample is excluded from the heart-rate analyses; a game with some dropout samples keeps the peak of its valid samples. A session without a baseline is excluded from comparisons with that baseline. Frames without a bat (tracker dropouts) are skipped in the bat's features. Everything excluded or noted is listed below with the reason.";
 
+/// The report's stages in the log (stderr; `tracing`, shown by `fencing report`).
 struct Progress {
     start: Instant,
-    tty: bool,
 }
 
 impl Progress {
     fn say(&mut self, what: &str) {
-        let t = self.start.elapsed().as_secs_f64();
-        if self.tty {
-            eprint!("\r\x1b[2Kreport [{t:6.2} s] {what}");
-        } else {
-            eprintln!("report [{t:6.2} s] {what}");
-        }
-    }
-    fn done(&mut self) {
-        if self.tty {
-            eprintln!();
-        }
+        tracing::info!(target: "fencing", "report [{:6.2} s] {what}", self.start.elapsed().as_secs_f64());
     }
 }
 
@@ -229,10 +218,7 @@ pub fn report_with(
     out_dir: &Path,
     progress: bool,
 ) -> Result<ReportSummary, ReportError> {
-    let mut p = Progress {
-        start: Instant::now(),
-        tty: std::io::stderr().is_terminal(),
-    };
+    let mut p = Progress { start: Instant::now() };
     let mut say = |what: &str| {
         if progress {
             p.say(what);
@@ -374,9 +360,6 @@ pub fn report_with(
     let text = serde_json::to_string_pretty(&summary).map_err(json_error)?;
     write(&json_path, text.as_bytes())?;
     say("done");
-    if progress {
-        p.done();
-    }
     Ok(ReportSummary {
         html: html_path,
         summary_json: json_path,

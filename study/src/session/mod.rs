@@ -671,6 +671,9 @@ impl<'s> SessionRunner<'s> {
             };
             let step = self.plan.steps[i].clone();
             let key = step.key();
+            // A line per step in the log (stderr, `RUST_LOG`): a session is otherwise silent
+            // for an hour.
+            tracing::info!(target: "fencing", "session {}: step {} of {}: {key}", self.session_id, i + 1, self.plan.steps.len());
             self.options.live.update(|v| v.step = Some(key));
             if let Some(stop) = self.run_step(&step, player)? {
                 break stop;
@@ -683,6 +686,7 @@ impl<'s> SessionRunner<'s> {
             SessionStatus::Aborted(r) => ("aborted", Some(r.clone())),
             SessionStatus::Suspended(r) => ("suspended", Some(r.clone())),
         };
+        tracing::info!(target: "fencing", "session {}: {state}{}", self.session_id, reason.as_deref().map_or(String::new(), |r| format!(" ({r})")));
         let session_time_s = self.session_time_s();
         self.options.live.update(|v| {
             v.state = state.into();
