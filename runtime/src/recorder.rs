@@ -39,27 +39,39 @@
 //! paused), `game_time` (the round's tick in seconds) and `loop_tick` (every tick the loop ran,
 //! paused ones included, so that a pause is visible too).
 
-use std::fs::File;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
-use fencing_game::{Arena, BatEnds, Rules, Vec3};
-use fencing_tracking::TrackStatus;
-use rerun::external::re_build_info::CrateVersion;
-use rerun::external::re_log_encoding::{Encoder, EncodingOptions};
-use rerun::log::{ChunkBatcherConfig, LogMsg};
-use rerun::sink::{LogSink, MultiSink, SinkFlushError};
-use rerun::RecordingStream;
+use fencing_game::{Arena, Rules};
 use serde::Serialize;
 
-use crate::controller::events::Intervention;
-use crate::controller::ArmMode;
 use crate::game_loop::{TickRecord, TickSink};
 use crate::robot::kinematics::to_pose3;
 use crate::robot::{ArmModel, RobotError, ARM_DOF};
+#[cfg(feature = "recording")]
+use writing::*;
+
+/// Everything that needs rerun: the file, the sink, the archetypes (without the `recording`
+/// feature [`Recorder::start`] says so instead).
+#[cfg(feature = "recording")]
+mod writing {
+pub(super) use std::fs::File;
+pub(super) use std::io::BufWriter;
+pub(super) use std::sync::{Arc, Mutex};
+pub(super) use std::time::Duration;
+
+pub(super) use fencing_game::{BatEnds, Vec3};
+pub(super) use fencing_tracking::TrackStatus;
+pub(super) use rerun::external::re_build_info::CrateVersion;
+pub(super) use rerun::external::re_log_encoding::{Encoder, EncodingOptions};
+pub(super) use rerun::log::{ChunkBatcherConfig, LogMsg};
+pub(super) use rerun::sink::{LogSink, MultiSink, SinkFlushError};
+pub(super) use rerun::RecordingStream;
+
+pub(super) use crate::controller::events::Intervention;
+pub(super) use crate::controller::ArmMode;
+}
 
 /// The rerun version the recordings are written with; a viewer of the same version opens them
 /// (`pip install rerun-sdk==0.36.3`). Kept beside the dependency's pin in the workspace.
@@ -74,7 +86,8 @@ pub const DEFAULT_QUEUE_CAPACITY: usize = 512;
 /// How long the recorder thread sleeps when the queue is empty. 1 ms: a tenth of a tick, so
 /// that the queue never holds more than a tick's worth while the thread naps; sleeping is the
 /// consumer's side, the tick never waits for it.
-const IDLE_SLEEP: Duration = Duration::from_millis(1);
+#[cfg(feature = "recording")]
+const IDLE_SLEEP: std::time::Duration = std::time::Duration::from_millis(1);
 
 /// What to record, and where.
 #[derive(Debug, Clone)]
@@ -125,6 +138,12 @@ pub enum RecorderError {
     #[error("recording {}: queue capacity must be at least 1", path.display())]
     Capacity {
         /// The file.
+        path: PathBuf,
+    },
+    /// This build has no recording (`fencing-runtime` without its `recording` feature).
+    #[error("recording {}: this build has no recording (fencing-runtime's `recording` feature)", path.display())]
+    NotBuilt {
+        /// The file asked for.
         path: PathBuf,
     },
     /// The recorder thread could not be started.
@@ -183,31 +202,39 @@ impl Recorder {
         if config.queue_capacity == 0 {
             return Err(RecorderError::Capacity { path });
         }
-        let model = ArmModel::from_arena(&config.arena).map_err(|source| RecorderError::Arm { path: path.clone(), source })?;
-        let sink = RrdFileSink::create(&path)?;
-        let file = sink.shared();
-        let (_, store_info, properties, _, hooks, _) = rerun::RecordingStreamBuilder::new("fencing")
-            .recording_name(config.name.clone())
-            // Record whatever the RERUN environment variable says: the user asked for this file.
-            .enabled(true)
-            .into_args();
-        // An explicit batcher configuration: rerun's environment variables do not change how
-        // a game is recorded.
-        // With a viewer, the file and the viewer each get every message; the viewer's sink never
-        // blocks (see crate::viewer), so the file is written at its own pace whatever it does.
-        let sink: Box<dyn LogSink> = match &config.viewer {
-            Some(viewer) => Box::new(MultiSink::new(vec![Box::new(sink), Box::new(viewer.sink())])),
-            None => Box::new(sink),
-        };
-        let rec = RecordingStream::new(store_info, properties, Some(ChunkBatcherConfig::DEFAULT), hooks, sink)
-            .map_err(|e| RecorderError::Rerun { path: path.clone(), message: e.to_string() })?;
-        let (producer, consumer) = rtrb::RingBuffer::new(config.queue_capacity);
-        let writer = RecordWriter::new(rec, model, config.arena, config.rules);
-        let thread = std::thread::Builder::new()
-            .name("fencing-recorder".into())
-            .spawn(move || run_recorder(consumer, writer, file))
-            .map_err(|source| RecorderError::Thread { path: path.clone(), source })?;
-        Ok(Self { producer: Some(producer), thread: Some(thread), path, received: 0, dropped: 0 })
+        #[cfg(not(feature = "recording"))]
+        {
+            let _ = config;
+            Err(RecorderError::NotBuilt { path })
+        }
+        #[cfg(feature = "recording")]
+        {
+            let model = ArmModel::from_arena(&config.arena).map_err(|source| RecorderError::Arm { path: path.clone(), source })?;
+            let sink = RrdFileSink::create(&path)?;
+            let file = sink.shared();
+            let (_, store_info, properties, _, hooks, _) = rerun::RecordingStreamBuilder::new("fencing")
+                .recording_name(config.name.clone())
+                // Record whatever the RERUN environment variable says: the user asked for this file.
+                .enabled(true)
+                .into_args();
+            // An explicit batcher configuration: rerun's environment variables do not change how
+            // a game is recorded.
+            // With a viewer, the file and the viewer each get every message; the viewer's sink never
+            // blocks (see crate::viewer), so the file is written at its own pace whatever it does.
+            let sink: Box<dyn LogSink> = match &config.viewer {
+                Some(viewer) => Box::new(MultiSink::new(vec![Box::new(sink), Box::new(viewer.sink())])),
+                None => Box::new(sink),
+            };
+            let rec = RecordingStream::new(store_info, properties, Some(ChunkBatcherConfig::DEFAULT), hooks, sink)
+                .map_err(|e| RecorderError::Rerun { path: path.clone(), message: e.to_string() })?;
+            let (producer, consumer) = rtrb::RingBuffer::new(config.queue_capacity);
+            let writer = RecordWriter::new(rec, model, config.arena, config.rules);
+            let thread = std::thread::Builder::new()
+                .name("fencing-recorder".into())
+                .spawn(move || run_recorder(consumer, writer, file))
+                .map_err(|source| RecorderError::Thread { path: path.clone(), source })?;
+            Ok(Self { producer: Some(producer), thread: Some(thread), path, received: 0, dropped: 0 })
+        }
     }
 
     /// The file being written.
@@ -266,6 +293,7 @@ impl Drop for Recorder {
     }
 }
 
+#[cfg(feature = "recording")]
 fn run_recorder(mut consumer: rtrb::Consumer<TickRecord>, mut writer: RecordWriter, file: Arc<Mutex<FileState>>) -> ThreadOutcome {
     let mut busy = Duration::ZERO;
     let mut write = |writer: &mut RecordWriter, r: &TickRecord| {
@@ -303,6 +331,7 @@ fn run_recorder(mut consumer: rtrb::Consumer<TickRecord>, mut writer: RecordWrit
 // ---------------------------------------------------------------------------------------------
 // The file.
 
+#[cfg(feature = "recording")]
 /// The state of the `.rrd` file, shared by the sink (on rerun's batcher thread) and the
 /// recorder thread (which ends the file).
 struct FileState {
@@ -311,6 +340,7 @@ struct FileState {
     error: Option<String>,
 }
 
+#[cfg(feature = "recording")]
 impl FileState {
     fn lock(state: &Mutex<FileState>) -> std::sync::MutexGuard<'_, FileState> {
         // A panic while the lock was held cannot leave the state inconsistent in a way that
@@ -339,11 +369,13 @@ impl FileState {
     }
 }
 
+#[cfg(feature = "recording")]
 /// A rerun log sink that encodes every message into an `.rrd` file and keeps the first error.
 struct RrdFileSink {
     state: Arc<Mutex<FileState>>,
 }
 
+#[cfg(feature = "recording")]
 impl RrdFileSink {
     fn create(path: &Path) -> Result<Self, RecorderError> {
         let file = File::create(path).map_err(|source| RecorderError::Create { path: path.to_owned(), source })?;
@@ -358,6 +390,7 @@ impl RrdFileSink {
     }
 }
 
+#[cfg(feature = "recording")]
 impl LogSink for RrdFileSink {
     fn send(&self, msg: LogMsg) {
         let mut s = FileState::lock(&self.state);
@@ -392,15 +425,22 @@ impl LogSink for RrdFileSink {
 // ---------------------------------------------------------------------------------------------
 // What is logged.
 
+#[cfg(feature = "recording")]
 /// Colours (RGBA): the person's bat orange, its truth grey and see-through, the robot blue, the
 /// target green.
 const PERSON_COLOUR: [u8; 4] = [230, 120, 30, 255];
+#[cfg(feature = "recording")]
 const TRUTH_COLOUR: [u8; 4] = [160, 160, 160, 110];
+#[cfg(feature = "recording")]
 const ROBOT_COLOUR: [u8; 4] = [40, 110, 220, 255];
+#[cfg(feature = "recording")]
 const ARM_COLOUR: [u8; 4] = [120, 130, 150, 255];
+#[cfg(feature = "recording")]
 const TARGET_COLOUR: [u8; 4] = [40, 180, 80, 160];
+#[cfg(feature = "recording")]
 const LINE_COLOUR: [u8; 4] = [220, 40, 40, 200];
 
+#[cfg(feature = "recording")]
 /// Turns records into rerun archetypes, on the recorder thread.
 struct RecordWriter {
     rec: RecordingStream,
@@ -418,6 +458,7 @@ struct RecordWriter {
     tick_s: f64,
 }
 
+#[cfg(feature = "recording")]
 impl RecordWriter {
     fn new(rec: RecordingStream, model: ArmModel, arena: Arena, rules: Rules) -> Self {
         Self { rec, model, arena, written: 0, error: None, previous: None, truth_score: 0, last_tracking: None, last_mode: None, wrote_statics: false, tick_s: rules.tick_s }
@@ -553,14 +594,17 @@ impl RecordWriter {
     }
 }
 
+#[cfg(feature = "recording")]
 fn colour(c: [u8; 4]) -> rerun::Color {
     rerun::Color::from_unmultiplied_rgba(c[0], c[1], c[2], c[3])
 }
 
+#[cfg(feature = "recording")]
 fn ends_finite(e: &BatEnds) -> bool {
     e.tip.is_finite() && e.grip.is_finite()
 }
 
+#[cfg(feature = "recording")]
 /// A bat as a capsule from its grip to its tip. rerun's capsule runs along its local +z from
 /// its translation; the rotation from +z to the bat's direction is computed here, with the
 /// project's glam, so that rerun's own glam feature stays off.
@@ -588,6 +632,7 @@ pub fn arm_polyline(model: &ArmModel, q: &[f64; ARM_DOF]) -> [[f32; 3]; ARM_DOF 
     strip
 }
 
+#[cfg(feature = "recording")]
 fn tracking_code(s: TrackStatus) -> f64 {
     match s {
         TrackStatus::NoTrack => 0.0,
@@ -596,6 +641,7 @@ fn tracking_code(s: TrackStatus) -> f64 {
     }
 }
 
+#[cfg(feature = "recording")]
 /// The intervention's name as the summaries' JSON writes it (snake_case).
 fn intervention_name(k: Intervention) -> String {
     match serde_json::to_value(k) {

@@ -23,27 +23,16 @@
 //! lateness and compute time, the interventions, and the text logs. It is sent with every
 //! recording, so the `.rrd` files open on the same layout.
 
-use std::str::FromStr;
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TrySendError};
-use std::sync::Arc;
-use std::time::{Duration, Instant};
-
-use rerun::blueprint::{Blueprint, Horizontal, Spatial3DView, Tabs, TextLogView, TimeSeriesView, Vertical};
-use rerun::log::LogMsg;
-use rerun::sink::{GrpcSink, GrpcSinkConnectionState, LogSink, SinkFlushError};
 use serde::Serialize;
+
+#[cfg(feature = "recording")]
+pub use live::{blueprint, Viewer, ViewerSink};
+#[cfg(not(feature = "recording"))]
+pub use unavailable::Viewer;
 
 /// Where `--viewer` streams when given no address: the rerun viewer's default gRPC port on this
 /// machine (`rerun` listens there when started with no arguments).
 pub const DEFAULT_VIEWER_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
-
-/// Messages waiting for the forwarding thread. A 20 s game is about 2000 batches at most; 4096
-/// lets a viewer that connects a moment late catch up on a whole game without a drop.
-const QUEUE_MESSAGES: usize = 4096;
-
-/// How often the forwarding thread looks at the connection when nothing is sent.
-const WATCH_INTERVAL: Duration = Duration::from_millis(200);
 
 /// How a viewer connection went, for the command's report.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
@@ -58,6 +47,54 @@ pub struct ViewerReport {
     /// `connecting`, `connected`, `disconnected` or `failed: …` (the connection as last seen).
     pub state: String,
 }
+
+/// A build without rerun (`fencing-runtime` without its `recording` feature, as the fuzzer
+/// builds it): `--viewer` is refused with the reason, and no [`Viewer`] can exist.
+#[cfg(not(feature = "recording"))]
+mod unavailable {
+    use super::ViewerReport;
+
+    /// No viewer in this build.
+    #[derive(Debug)]
+    pub struct Viewer {
+        never: std::convert::Infallible,
+    }
+
+    impl Viewer {
+        /// Always refused: this build has no recording.
+        pub fn connect(url: &str) -> Result<Self, String> {
+            Err(format!("--viewer {url}: this build has no recording (fencing-runtime's `recording` feature)"))
+        }
+        /// Unreachable: no viewer exists.
+        pub fn report(&self) -> ViewerReport {
+            match self.never {}
+        }
+        /// Unreachable: no viewer exists.
+        pub fn close(self, _timeout: std::time::Duration) -> ViewerReport {
+            match self.never {}
+        }
+    }
+}
+
+#[cfg(feature = "recording")]
+mod live {
+use std::str::FromStr;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TrySendError};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use rerun::blueprint::{Blueprint, Horizontal, Spatial3DView, Tabs, TextLogView, TimeSeriesView, Vertical};
+use rerun::log::LogMsg;
+use rerun::sink::{GrpcSink, GrpcSinkConnectionState, LogSink, SinkFlushError};
+use super::ViewerReport;
+
+/// Messages waiting for the forwarding thread. A 20 s game is about 2000 batches at most; 4096
+/// lets a viewer that connects a moment late catch up on a whole game without a drop.
+const QUEUE_MESSAGES: usize = 4096;
+
+/// How often the forwarding thread looks at the connection when nothing is sent.
+const WATCH_INTERVAL: Duration = Duration::from_millis(200);
 
 #[derive(Debug, Default)]
 struct Counters {
@@ -236,4 +273,5 @@ pub fn blueprint() -> Blueprint {
         Horizontal::new([timing.into(), interventions.into(), logs.into()]).into(),
     ]))
     .with_auto_views(false)
+}
 }
