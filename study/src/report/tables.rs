@@ -831,7 +831,8 @@ fn demographics(n: &dyn Fn(&str) -> String, d: &Demographics, seed: bool) -> Vec
         let mut r = vec![Cell::t(what)];
         match &o.value {
             Some(x) => r.extend([Cell::Int(x.n as i64), Cell::Missing, Cell::Missing, Cell::Num(x.mean), Cell::opt(x.sd), Cell::Num(x.median), Cell::Num(x.min), Cell::Num(x.max)]),
-            None => r.extend([Cell::Int(0), Cell::Missing, Cell::Missing, Cell::Missing, Cell::Missing, Cell::Missing, Cell::Missing, Cell::t(o.undefined.clone().unwrap_or_default())]),
+            // `describe` fails only on no values: n = 0 says it.
+            None => r.extend(std::iter::once(Cell::Int(0)).chain(std::iter::repeat_n(Cell::Missing, 7))),
         }
         r.push(seed_of(what));
         r

@@ -50,8 +50,9 @@ pub struct DemographicsModel {
     /// Chance of answering `female` to the sex item, otherwise `male` (the seed: 6 of 16).
     pub female_share: f32,
     /// Hours of physical exercise in a typical week, rounded to the half hour (ours: a normal of
-    /// mean 3.15 h and SD 2.5 h clipped to 0–20 h and rounded puts 43.6 % below three hours, the
-    /// seed's 7 of 16 = 43.75 %, and 12 % at zero).
+    /// mean 3.15 h and SD 2.5 h, clipped to 0–20 h and rounded, puts Φ((2.75 − 3.15)/2.5) =
+    /// 43.6 % below three hours, the seed's 7 of 16 = 43.75 %, and Φ((0.25 − 3.15)/2.5) = 12 % at
+    /// zero; the unit test below checks the share on 4000 draws).
     pub exercise_hours_per_week: Dist,
     /// Chance of ticking each form of exercise of
     /// [`crate::questionnaire::EXERCISE_FORMS`], in its order, for a person who exercises
