@@ -37,6 +37,10 @@ pub struct BenchOptions {
     pub threaded_ticks: u64,
     /// 10 ms blocks timed for the render cost. Default 3000.
     pub render_blocks: usize,
+    /// Ticks of the scripted game played through a real audio stack per host (feature
+    /// `sound-device`, with PulseAudio installed; [`crate::capture`]). Default 1050 (10.5 s);
+    /// 0 skips it.
+    pub device_capture_ticks: u64,
 }
 
 impl Default for BenchOptions {
@@ -47,6 +51,7 @@ impl Default for BenchOptions {
             simulated_ticks: 6000,
             threaded_ticks: 200,
             render_blocks: 3000,
+            device_capture_ticks: 1050,
         }
     }
 }
@@ -102,6 +107,7 @@ pub fn audio_bench_with(o: &BenchOptions) -> Value {
     };
 
     let render = render_cost(&cfg, o.render_blocks);
+    let device_capture = device_capture(&cfg, o.device_capture_ticks);
     let push = push_cost(&cfg);
 
     json!({
@@ -132,6 +138,7 @@ pub fn audio_bench_with(o: &BenchOptions) -> Value {
             "audible_estimate_note": "threaded p99 plus one buffer that the device plays out after the callback returns (double buffering); the device's own output latency comes on top",
             "target_ms": 10.0,
             "target_met": thr_p99_us <= 10_000.0,
+            "device_capture": device_capture,
         },
         "render_per_10ms_block": render,
         "tick_push": push,
@@ -255,4 +262,17 @@ fn push_cost(cfg: &CueConfig) -> Value {
         while rx.pop().is_some() {}
     }
     json!({ "ns_per_push": summary(per_push_ns, 1.0), "dropped": tx.stats().dropped })
+}
+
+#[cfg(feature = "sound-device")]
+fn device_capture(cfg: &CueConfig, ticks: u64) -> Value {
+    if ticks == 0 {
+        return json!({ "measured": false, "reason": "device_capture_ticks = 0" });
+    }
+    crate::capture::device_capture_bench(cfg, ticks)
+}
+
+#[cfg(not(feature = "sound-device"))]
+fn device_capture(_cfg: &CueConfig, _ticks: u64) -> Value {
+    json!({ "measured": false, "reason": "built without the sound-device feature (cargo build --features sound-device; needs libasound2-dev, and pulseaudio at run time)" })
 }

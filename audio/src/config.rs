@@ -80,6 +80,12 @@ pub struct CueConfig {
     /// Realtime path only: with no message for this long the score tone is gated off, so that a
     /// stalled or finished loop does not leave a tone sounding. Default 50 ms (five ticks).
     pub stale_ms: f32,
+    /// Sound device only: frames per device callback asked of the host (it holds two). Default
+    /// 1024 (21.3 ms at 48 kHz): measured through PulseAudio on this two-core machine
+    /// (`tests/device_capture.rs`, README), 256 frames let the server run dry hundreds of times
+    /// in a 20 s game (dropouts, heard as clicks) and 1024 none, at a push → onset latency of
+    /// about 30 ms median. A machine that shows no dropouts at 256 can take it for ~6 ms.
+    pub device_buffer_frames: u32,
 }
 
 impl Default for CueConfig {
@@ -95,6 +101,7 @@ impl Default for CueConfig {
             linger: LingerCue::default(),
             queue_capacity: 1024,
             stale_ms: 50.0,
+            device_buffer_frames: 1024,
         }
     }
 }
@@ -228,6 +235,13 @@ impl CueConfig {
                 "queue_capacity",
                 self.queue_capacity,
                 "must be 1..=1048576",
+            ));
+        }
+        if !(16..=16_384).contains(&self.device_buffer_frames) {
+            return Err(field_err(
+                "device_buffer_frames",
+                self.device_buffer_frames,
+                "must be 16..=16384",
             ));
         }
         if !(self.stale_ms.is_finite() && self.stale_ms > 0.0 && self.stale_ms <= 60_000.0) {

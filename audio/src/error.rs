@@ -24,8 +24,8 @@ pub enum AudioError {
         /// What hound reported.
         source: hound::Error,
     },
-    /// A sink name that is not `none`, `device` or `wav:PATH`.
-    #[error("audio sink `{0}`: expected `none`, `device` or `wav:PATH`")]
+    /// A sink name that is not `none`, `device`, `device:HOST` or `wav:PATH`.
+    #[error("audio sink `{0}`: expected `none`, `device`, `device:HOST` (alsa, pulseaudio) or `wav:PATH`")]
     SinkName(String),
     /// The sound device was asked for but this build has no `sound-device` feature.
     #[error("the sound device needs fencing-audio built with the `sound-device` feature (cpal; ALSA headers on Linux)")]

@@ -20,11 +20,14 @@
 //! - [`schedule`]: [`CueScheduler`] for the tick, [`CueReceiver`] for the audio side.
 //! - [`render`]: [`OfflineRenderer`] / [`render_ticks`] (deterministic) and [`RealtimeRenderer`].
 //! - [`sink`]: none, WAV ([`write_wav`], [`WavSink`]), and the device (feature `sound-device`).
+//! - [`capture`]: the cues through a real audio stack (a private PulseAudio null sink, `parec`),
+//!   captured and checked.
 //! - [`mod@bench`]: [`audio_bench`], the figures `fencing bench` reports.
 //!
 //! The crate decides nothing about the score itself: it sounds what [`fencing_game::TickEvents`] says.
 
 pub mod bench;
+pub mod capture;
 pub mod config;
 mod error;
 pub mod render;

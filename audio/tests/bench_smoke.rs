@@ -8,6 +8,7 @@ fn audio_bench_reports_latency_render_cost_and_the_buffer_assumption() {
         simulated_ticks: 500,
         threaded_ticks: 30,
         render_blocks: 100,
+        device_capture_ticks: 0,
         ..BenchOptions::default()
     });
     println!("{}", serde_json::to_string_pretty(&v).unwrap());
@@ -30,4 +31,8 @@ fn audio_bench_reports_latency_render_cost_and_the_buffer_assumption() {
     );
     assert!(v["render_per_10ms_block"]["us"]["median"].as_f64().unwrap() > 0.0);
     assert!(v["tick_push"]["ns_per_push"]["median"].as_f64().unwrap() > 0.0);
+    // The real audio stack is said to be not measured, and why.
+    let dc = &v["scheduling_latency"]["device_capture"];
+    assert_eq!(dc["measured"], false);
+    assert!(dc["reason"].as_str().is_some_and(|r| !r.is_empty()));
 }

@@ -133,7 +133,7 @@ fn bad_config_and_sink_names_are_errors_not_panics() {
         assert!(fencing_audio::render_ticks(&c, &[SCORE]).is_err());
     }
     assert!(CueConfig::default().validate().is_ok());
-    for s in ["", "wav:", "speaker", "WAV:x"] {
+    for s in ["", "wav:", "speaker", "WAV:x", "device:", "Device"] {
         assert!(s.parse::<SinkSpec>().is_err(), "{s}");
     }
     assert_eq!("none".parse::<SinkSpec>().unwrap(), SinkSpec::None);
@@ -141,12 +141,25 @@ fn bad_config_and_sink_names_are_errors_not_panics() {
         "wav:/tmp/x.wav".parse::<SinkSpec>().unwrap(),
         SinkSpec::Wav("/tmp/x.wav".into())
     );
+    assert_eq!("device".parse::<SinkSpec>().unwrap(), SinkSpec::Device(None));
+    assert_eq!(
+        "device:alsa".parse::<SinkSpec>().unwrap(),
+        SinkSpec::Device(Some("alsa".into()))
+    );
     // Without the sound-device feature the device is an error naming the feature.
     #[cfg(not(feature = "sound-device"))]
     assert!(matches!(
-        fencing_audio::open(&CueConfig::default(), &SinkSpec::Device),
+        fencing_audio::open(&CueConfig::default(), &SinkSpec::Device(None)),
         Err(AudioError::NoDeviceSupport)
     ));
+    // With it, a host this build does not have is an error naming the hosts it has.
+    #[cfg(feature = "sound-device")]
+    {
+        let e = fencing_audio::open(&CueConfig::default(), &SinkSpec::Device(Some("beeper".into())))
+            .unwrap_err();
+        let m = e.to_string();
+        assert!(m.contains("host `beeper`") && m.contains("available here"), "{m}");
+    }
     // A WAV path that cannot be created is an error naming it.
     let e = fencing_audio::write_wav("/nonexistent-dir/x.wav", &CueConfig::default(), &[SCORE])
         .unwrap_err();

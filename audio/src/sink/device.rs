@@ -18,8 +18,13 @@ use crate::render::RealtimeRenderer;
 use crate::schedule::CueReceiver;
 use crate::{AudioError, CueConfig};
 
-/// The buffer asked for, frames: 256 at 48 kHz is 5.33 ms (the figure [`crate::bench`] assumes).
-pub const DEFAULT_BUFFER_FRAMES: u32 = 256;
+/// The `SCHED_FIFO` priority the callback's thread asks for on its first call: below the game
+/// loop's (80, `fencing_runtime::realtime::LOOP_PRIORITY`), so the cues can never delay a tick,
+/// and above every ordinary thread and the sound server's own (PulseAudio runs its I/O threads at
+/// `SCHED_RR` 5), so that a busy machine does not make the server run dry. Measured on this
+/// machine (`tests/device_capture.rs`): as an ordinary thread the PulseAudio host's callback
+/// underran the server a few times in a 20 s game, each a dropout heard as a click.
+pub const CALLBACK_PRIORITY: i32 = 70;
 
 /// The scratch buffer's size, frames; longer device buffers are rendered in pieces.
 const SCRATCH_FRAMES: usize = 8192;
@@ -33,12 +38,30 @@ struct Shared {
     latency_sum_us: AtomicU64,
     latency_max_us: AtomicU64,
     errors: AtomicU64,
+    xruns: AtomicU64,
     output_latency_us: AtomicU64,
+    /// The callback thread's scheduling: 0 not yet asked, > 0 the `SCHED_FIFO` priority
+    /// granted, < 0 the errno of the refusal.
+    realtime: std::sync::atomic::AtomicI64,
+}
+
+/// Ask for `SCHED_FIFO` at `priority` for the calling thread; the priority, or −errno.
+fn raise_this_thread(priority: i32) -> i64 {
+    let param = libc::sched_param { sched_priority: priority };
+    // SAFETY: pid 0 is the calling thread; `param` is a valid sched_param that outlives the call.
+    let rc = unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) };
+    if rc == 0 {
+        i64::from(priority)
+    } else {
+        -i64::from(std::io::Error::last_os_error().raw_os_error().unwrap_or(0).max(1))
+    }
 }
 
 /// What the device did.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct DeviceReport {
+    /// The host (`alsa`, `pulseaudio`, …).
+    pub host: String,
     /// The device's name.
     pub name: String,
     /// The rate the stream ran at, Hz.
@@ -61,14 +84,20 @@ pub struct DeviceReport {
     pub latency_max_us: u64,
     /// The device's own callback → playback delay, last seen, µs (0 if it gives none).
     pub output_latency_us: u64,
-    /// Stream errors reported.
+    /// Stream errors reported, underruns among them.
     pub errors: u64,
+    /// Underruns (and overruns) the host reported: the device ran out of samples.
+    pub xruns: u64,
+    /// The callback thread's scheduling: `SCHED_FIFO 70`, or why not (it needs CAP_SYS_NICE,
+    /// root or an rtprio limit; refused, the cues still play, on an ordinary thread).
+    pub callback_scheduler: String,
 }
 
 /// An open output stream playing the cues.
 pub struct DeviceSink {
     _stream: cpal::Stream,
     shared: Arc<Shared>,
+    host: String,
     name: String,
     sample_rate: u32,
     channels: u16,
@@ -89,18 +118,29 @@ fn dev_err(what: &str, e: impl std::fmt::Display) -> AudioError {
 }
 
 impl DeviceSink {
-    /// Open the default output device at `cfg.sample_rate` if it supports it (else at its own
+    /// Open the default output device of `host` (cpal's default host when `None`: PulseAudio
+    /// when a server answers, else ALSA) at `cfg.sample_rate` if it supports it (else at its own
     /// default rate), asking for `buffer_frames` per callback, and start playing.
-    pub fn open(cfg: &CueConfig, rx: CueReceiver, buffer_frames: u32) -> Result<Self, AudioError> {
-        let host = cpal::default_host();
+    pub fn open(cfg: &CueConfig, rx: CueReceiver, buffer_frames: u32, host: Option<&str>) -> Result<Self, AudioError> {
+        let host = match host {
+            None => cpal::default_host(),
+            Some(name) => {
+                let id: cpal::HostId = name.parse().map_err(|e| {
+                    let known: Vec<String> = cpal::available_hosts().iter().map(|h| h.to_string()).collect();
+                    AudioError::Device(format!("host `{name}`: {e} (available here: {})", known.join(", ")))
+                })?;
+                cpal::host_from_id(id).map_err(|e| dev_err(&format!("host `{name}`"), e))?
+            }
+        };
+        let host_name = host.id().to_string();
         let device = host
             .default_output_device()
-            .ok_or_else(|| AudioError::Device("no default output device".into()))?;
-        let name = device.name().unwrap_or_else(|_| "unknown".into());
+            .ok_or_else(|| AudioError::Device(format!("host `{host_name}` has no default output device")))?;
+        let name = device.to_string();
         let default = device
             .default_output_config()
             .map_err(|e| dev_err("default output config", e))?;
-        let wanted = cpal::SampleRate(cfg.sample_rate);
+        let wanted: cpal::SampleRate = cfg.sample_rate;
         let chosen = device
             .supported_output_configs()
             .ok()
@@ -121,7 +161,7 @@ impl DeviceSink {
         let mut sc: StreamConfig = chosen.config();
         sc.buffer_size = requested_buffer_frames.map_or(BufferSize::Default, BufferSize::Fixed);
         let mut rcfg = *cfg;
-        rcfg.sample_rate = sc.sample_rate.0;
+        rcfg.sample_rate = sc.sample_rate;
         let renderer = RealtimeRenderer::new(&rcfg, rx)?;
         let shared = Arc::new(Shared::default());
         let stream = match format {
@@ -140,8 +180,9 @@ impl DeviceSink {
         Ok(Self {
             _stream: stream,
             shared,
+            host: host_name,
             name,
-            sample_rate: sc.sample_rate.0,
+            sample_rate: sc.sample_rate,
             channels: sc.channels,
             requested_buffer_frames,
         })
@@ -152,6 +193,7 @@ impl DeviceSink {
         let s = &self.shared;
         let msgs = s.msgs.load(Ordering::Relaxed);
         DeviceReport {
+            host: self.host.clone(),
             name: self.name.clone(),
             sample_rate: self.sample_rate,
             channels: self.channels,
@@ -168,6 +210,15 @@ impl DeviceSink {
             latency_max_us: s.latency_max_us.load(Ordering::Relaxed),
             output_latency_us: s.output_latency_us.load(Ordering::Relaxed),
             errors: s.errors.load(Ordering::Relaxed),
+            xruns: s.xruns.load(Ordering::Relaxed),
+            callback_scheduler: match s.realtime.load(Ordering::Relaxed) {
+                0 => "not yet run".into(),
+                p if p > 0 => format!("SCHED_FIFO {p}"),
+                e => format!(
+                    "SCHED_OTHER (SCHED_FIFO refused: {})",
+                    std::io::Error::from_raw_os_error(i32::try_from(-e).unwrap_or(0))
+                ),
+            },
         }
     }
 
@@ -182,7 +233,7 @@ fn build<T>(
     sc: &StreamConfig,
     mut r: RealtimeRenderer,
     shared: &Arc<Shared>,
-) -> Result<cpal::Stream, cpal::BuildStreamError>
+) -> Result<cpal::Stream, cpal::Error>
 where
     T: SizedSample + FromSample<f32> + Send + 'static,
 {
@@ -190,9 +241,14 @@ where
     let mut mono = vec![0.0f32; SCRATCH_FRAMES];
     let s = Arc::clone(shared);
     let e = Arc::clone(shared);
+    let mut raised = false;
     device.build_output_stream(
-        sc,
+        *sc,
         move |data: &mut [T], info: &cpal::OutputCallbackInfo| {
+            if !raised {
+                raised = true;
+                s.realtime.store(raise_this_thread(CALLBACK_PRIORITY), Ordering::Relaxed);
+            }
             let frames = data.len() / channels;
             let mut done = 0;
             let mut msgs = 0u64;
@@ -229,10 +285,9 @@ where
                 done += n;
             }
             let ts = info.timestamp();
-            if let Some(d) = ts.playback.duration_since(&ts.callback) {
-                s.output_latency_us
-                    .store(d.as_micros() as u64, Ordering::Relaxed);
-            }
+            let d = ts.playback.duration_since(ts.callback);
+            s.output_latency_us
+                .store(d.as_micros() as u64, Ordering::Relaxed);
             s.callbacks.fetch_add(1, Ordering::Relaxed);
             s.frames.fetch_add(frames as u64, Ordering::Relaxed);
             s.max_buffer_frames
@@ -241,8 +296,11 @@ where
             s.latency_sum_us.fetch_add(sum_us, Ordering::Relaxed);
             s.latency_max_us.fetch_max(max_us, Ordering::Relaxed);
         },
-        move |_err| {
+        move |err: cpal::Error| {
             e.errors.fetch_add(1, Ordering::Relaxed);
+            if err.kind() == cpal::ErrorKind::Xrun {
+                e.xruns.fetch_add(1, Ordering::Relaxed);
+            }
         },
         None,
     )

@@ -18,15 +18,17 @@ use crate::{AudioError, CueConfig};
 
 pub use wav::{write_wav, WavReport, WavSink, WavSinkThread};
 
-/// Which sink, as a command line names it: `none`, `device`, or `wav:PATH`.
+/// Which sink, as a command line names it: `none`, `device`, `device:HOST`, or `wav:PATH`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum SinkSpec {
     /// No audio: the scheduler is disabled and costs nothing.
     None,
     /// A 16-bit mono WAV file of the cue track, rendered sample-accurately by tick index.
     Wav(PathBuf),
-    /// The default output device (needs the `sound-device` feature).
-    Device,
+    /// The default output device of a host (`device:alsa`, `device:pulseaudio`; `device` alone
+    /// is cpal's default host: PulseAudio when a server answers, else ALSA). Needs the
+    /// `sound-device` feature.
+    Device(Option<String>),
 }
 
 impl FromStr for SinkSpec {
@@ -34,11 +36,16 @@ impl FromStr for SinkSpec {
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s {
             "none" => Ok(SinkSpec::None),
-            "device" => Ok(SinkSpec::Device),
-            _ => match s.strip_prefix("wav:") {
-                Some(p) if !p.is_empty() => Ok(SinkSpec::Wav(PathBuf::from(p))),
-                _ => Err(AudioError::SinkName(s.to_string())),
-            },
+            "device" => Ok(SinkSpec::Device(None)),
+            _ => {
+                if let Some(p) = s.strip_prefix("wav:").filter(|p| !p.is_empty()) {
+                    Ok(SinkSpec::Wav(PathBuf::from(p)))
+                } else if let Some(h) = s.strip_prefix("device:").filter(|h| !h.is_empty()) {
+                    Ok(SinkSpec::Device(Some(h.to_string())))
+                } else {
+                    Err(AudioError::SinkName(s.to_string()))
+                }
+            }
         }
     }
 }
@@ -105,18 +112,19 @@ pub fn open(cfg: &CueConfig, spec: &SinkSpec) -> Result<(CueScheduler, CueOutput
             Ok((tx, CueOutput::Wav(WavSinkThread::spawn(sink)?)))
         }
         #[cfg(feature = "sound-device")]
-        SinkSpec::Device => {
+        SinkSpec::Device(host) => {
             let (tx, rx) = cue_channel(cfg.queue_capacity);
             Ok((
                 tx,
                 CueOutput::Device(device::DeviceSink::open(
                     cfg,
                     rx,
-                    device::DEFAULT_BUFFER_FRAMES,
+                    cfg.device_buffer_frames,
+                    host.as_deref(),
                 )?),
             ))
         }
         #[cfg(not(feature = "sound-device"))]
-        SinkSpec::Device => Err(AudioError::NoDeviceSupport),
+        SinkSpec::Device(_) => Err(AudioError::NoDeviceSupport),
     }
 }

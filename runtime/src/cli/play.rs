@@ -22,7 +22,7 @@ pub struct Args {
     /// The defender's seed.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Where the score cues go: none, wav:PATH, or device (built with --features fencing-audio/sound-device).
+    /// Where the score cues go: none, wav:PATH, or device, or device:HOST for one of cpal's hosts (alsa, pulseaudio); built with --features sound-device.
     #[arg(long, default_value = "none")]
     audio: String,
     /// Write the game's rerun recording to this .rrd file (open with `rerun FILE`).
