@@ -95,21 +95,27 @@ pub struct ExpectedOnset {
 }
 
 /// The onsets of [`scripted_events`] over `ticks` ticks, given each tick's push time (s).
+///
+/// A penalty's tone lasts the synth's hold (`penalty_hold_ms`, at least a tick), counted in
+/// samples from its push; a score's from its first push to the push of its first silent tick.
+/// Only whole periods are expected ([`run_device_capture`] plays whole periods).
 pub fn expected_onsets(cfg: &CueConfig, push_s: &[f64]) -> Vec<ExpectedOnset> {
-    let hold = (f64::from(cfg.penalty_hold_ms) * f64::from(cfg.tick_hz) / 1000.0).round() as u64;
+    let hold_s = cfg.params().map_or(0.0, |p| p.penalty_hold_samples as f64 / f64::from(p.sample_rate));
     let ticks = push_s.len() as u64;
     let at = |k: u64| push_s.get(k as usize).copied();
     let mut out = Vec::new();
     let mut k = LEAD_TICKS;
     while k < ticks {
+        if k + PERIOD_TICKS >= ticks {
+            break; // not a whole period (the last push, which silences, is tick `ticks - 1`)
+        }
         let end_score = k + SCORE_TICKS;
         let pen = k + PENALTY_TICK;
-        let end_pen = pen + hold;
         if let (Some(on), Some(off)) = (at(k), at(end_score)) {
             out.push(ExpectedOnset { tick: k, tone: Tone::Score, pushed_s: on, ended_s: off });
         }
-        if let (Some(on), Some(off)) = (at(pen), at(end_pen)) {
-            out.push(ExpectedOnset { tick: pen, tone: Tone::Penalty, pushed_s: on, ended_s: off });
+        if let Some(on) = at(pen) {
+            out.push(ExpectedOnset { tick: pen, tone: Tone::Penalty, pushed_s: on, ended_s: on + hold_s });
         }
         k += PERIOD_TICKS;
     }
@@ -347,7 +353,9 @@ pub fn analyse(x: &[f32], clock: CaptureClock, cfg: &CueConfig, expected: &[Expe
             faults.push(format!("tone {n} (tick {}): heard {:.3} ms before its push", e.tick, -lat * 1e3));
         }
         latency_ms.push(lat * 1e3);
-        let dur = (b.end - b.start) as f64 / rate;
+        // A dropout delays the rest of the tone by its length (the server plays the late samples
+        // late), so it is taken out of the tone's length before comparing.
+        let dur = (b.end - b.start - b.dropout_samples) as f64 / rate;
         let derr = dur - (e.ended_s - e.pushed_s);
         if derr.abs() > tolerance_s {
             faults.push(format!("tone {n} (tick {}): {:.1} ms long, its pushes {:.1} ms apart (tolerance {:.1} ms)", e.tick, dur * 1e3, (e.ended_s - e.pushed_s) * 1e3, tolerance_s * 1e3));
@@ -449,10 +457,12 @@ impl PulseNullSink {
         &self.dir
     }
 
-    /// Underruns the server logged so far: a playback stream that ran dry and then resumed
-    /// ("end of underrun", logged at debug level, which the daemon is started at).
+    /// Underruns the server logged so far: a playback stream that ran dry ("Underrun on '…'",
+    /// "Implicit underrun of '…'": protocol-native's debug lines; the daemon logs at debug).
     pub fn underruns(&self) -> usize {
-        std::fs::read_to_string(self.dir.join("pulseaudio.log")).map_or(0, |l| l.matches("end of underrun").count())
+        let log = std::fs::read(self.dir.join("pulseaudio.log")).unwrap_or_default();
+        let log = String::from_utf8_lossy(&log);
+        log.matches("Implicit underrun of '").count() + log.matches("Underrun on '").count()
     }
 
     /// The last lines of the daemon's log, for an error.
@@ -580,7 +590,7 @@ impl Drop for MonitorCapture {
 /// What [`run_device_capture`] measured.
 #[derive(Debug, Clone, Serialize)]
 pub struct DeviceCaptureReport {
-    /// Ticks played.
+    /// Ticks played (the request rounded down to whole periods after the lead-in).
     pub ticks: u64,
     /// What the device sink reported (rate, channels, callback sizes, push → render).
     #[cfg(feature = "sound-device")]
@@ -615,6 +625,9 @@ pub fn median_p99(v: &[f64]) -> [f64; 2] {
 /// the process first opens ALSA).
 #[cfg(feature = "sound-device")]
 pub fn run_device_capture(cfg: &CueConfig, host: Option<&str>, capture: MonitorCapture, ticks: u64) -> Result<DeviceCaptureReport, AudioError> {
+    // Whole periods only, at least one, so that every tone the script starts is expected.
+    let periods = (ticks.saturating_sub(LEAD_TICKS) / PERIOD_TICKS).max(1);
+    let ticks = LEAD_TICKS + periods * PERIOD_TICKS;
     let t0 = capture.t0();
     // The capture is running before the device opens.
     let wait = Instant::now() + Duration::from_secs(5);
@@ -689,7 +702,7 @@ pub fn device_capture_bench(cfg: &CueConfig, ticks: u64) -> serde_json::Value {
                 "expected": r.analysis.expected,
                 "faults": r.analysis.faults.len(),
                 "dropouts": r.analysis.dropouts,
-                "server_underruns": pulse.underruns() - before,
+                "server_underruns": pulse.underruns().saturating_sub(before),
                 "callback_frames_max": r.device.max_buffer_frames,
                 "callback_scheduler": r.device.callback_scheduler,
                 "push_to_render_mean_us": r.device.latency_mean_us,

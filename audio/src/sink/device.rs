@@ -35,10 +35,16 @@ struct Shared {
     frames: AtomicU64,
     max_buffer_frames: AtomicU64,
     msgs: AtomicU64,
+    /// Messages whose latency was timed (at most 64 per buffer; the rest of a late burst only counted).
+    timed_msgs: AtomicU64,
     latency_sum_us: AtomicU64,
     latency_max_us: AtomicU64,
     errors: AtomicU64,
     xruns: AtomicU64,
+    /// The first and the last stream error the host reported, as it worded them (the error
+    /// callback is not the audio callback: it may allocate).
+    first_error: std::sync::Mutex<Option<String>>,
+    last_error: std::sync::Mutex<Option<String>>,
     output_latency_us: AtomicU64,
     /// The callback thread's scheduling: 0 not yet asked, > 0 the `SCHED_FIFO` priority
     /// granted, < 0 the errno of the refusal.
@@ -46,6 +52,7 @@ struct Shared {
 }
 
 /// Ask for `SCHED_FIFO` at `priority` for the calling thread; the priority, or −errno.
+#[cfg(target_os = "linux")]
 fn raise_this_thread(priority: i32) -> i64 {
     let param = libc::sched_param { sched_priority: priority };
     // SAFETY: pid 0 is the calling thread; `param` is a valid sched_param that outlives the call.
@@ -53,8 +60,14 @@ fn raise_this_thread(priority: i32) -> i64 {
     if rc == 0 {
         i64::from(priority)
     } else {
-        -i64::from(std::io::Error::last_os_error().raw_os_error().unwrap_or(0).max(1))
+        -i64::from(std::io::Error::last_os_error().raw_os_error().unwrap_or(libc::EINVAL).max(1))
     }
+}
+
+/// Elsewhere the callback stays on the host's own thread policy.
+#[cfg(not(target_os = "linux"))]
+fn raise_this_thread(_priority: i32) -> i64 {
+    -i64::from(libc::ENOSYS)
 }
 
 /// What the device did.
@@ -88,6 +101,10 @@ pub struct DeviceReport {
     pub errors: u64,
     /// Underruns (and overruns) the host reported: the device ran out of samples.
     pub xruns: u64,
+    /// The first stream error, as the host worded it.
+    pub first_error: Option<String>,
+    /// The last one.
+    pub last_error: Option<String>,
     /// The callback thread's scheduling: `SCHED_FIFO 70`, or why not (it needs CAP_SYS_NICE,
     /// root or an rtprio limit; refused, the cues still play, on an ordinary thread).
     pub callback_scheduler: String,
@@ -192,6 +209,7 @@ impl DeviceSink {
     pub fn report(&self) -> DeviceReport {
         let s = &self.shared;
         let msgs = s.msgs.load(Ordering::Relaxed);
+        let timed = s.timed_msgs.load(Ordering::Relaxed);
         DeviceReport {
             host: self.host.clone(),
             name: self.name.clone(),
@@ -202,20 +220,22 @@ impl DeviceSink {
             callbacks: s.callbacks.load(Ordering::Relaxed),
             frames: s.frames.load(Ordering::Relaxed),
             msgs,
-            latency_mean_us: if msgs == 0 {
+            latency_mean_us: if timed == 0 {
                 0.0
             } else {
-                s.latency_sum_us.load(Ordering::Relaxed) as f64 / msgs as f64
+                s.latency_sum_us.load(Ordering::Relaxed) as f64 / timed as f64
             },
             latency_max_us: s.latency_max_us.load(Ordering::Relaxed),
             output_latency_us: s.output_latency_us.load(Ordering::Relaxed),
             errors: s.errors.load(Ordering::Relaxed),
             xruns: s.xruns.load(Ordering::Relaxed),
+            first_error: s.first_error.lock().ok().and_then(|g| g.clone()),
+            last_error: s.last_error.lock().ok().and_then(|g| g.clone()),
             callback_scheduler: match s.realtime.load(Ordering::Relaxed) {
                 0 => "not yet run".into(),
                 p if p > 0 => format!("SCHED_FIFO {p}"),
                 e => format!(
-                    "SCHED_OTHER (SCHED_FIFO refused: {})",
+                    "the host's own (SCHED_FIFO refused: {})",
                     std::io::Error::from_raw_os_error(i32::try_from(-e).unwrap_or(0))
                 ),
             },
@@ -252,6 +272,7 @@ where
             let frames = data.len() / channels;
             let mut done = 0;
             let mut msgs = 0u64;
+            let mut timed = 0u64;
             let mut sum_us = 0u64;
             let mut max_us = 0u64;
             let mut pushed = [None::<Instant>; 64];
@@ -265,13 +286,14 @@ where
                     }
                     k += 1;
                 });
+                msgs += k as u64;
                 let rendered = Instant::now();
                 for p in pushed.iter_mut().take(k.min(64)) {
                     if let Some(t) = p.take() {
                         let us = rendered.saturating_duration_since(t).as_micros() as u64;
                         sum_us += us;
                         max_us = max_us.max(us);
-                        msgs += 1;
+                        timed += 1;
                     }
                 }
                 for (i, v) in buf.iter().enumerate() {
@@ -293,6 +315,7 @@ where
             s.max_buffer_frames
                 .fetch_max(frames as u64, Ordering::Relaxed);
             s.msgs.fetch_add(msgs, Ordering::Relaxed);
+            s.timed_msgs.fetch_add(timed, Ordering::Relaxed);
             s.latency_sum_us.fetch_add(sum_us, Ordering::Relaxed);
             s.latency_max_us.fetch_max(max_us, Ordering::Relaxed);
         },
@@ -300,6 +323,13 @@ where
             e.errors.fetch_add(1, Ordering::Relaxed);
             if err.kind() == cpal::ErrorKind::Xrun {
                 e.xruns.fetch_add(1, Ordering::Relaxed);
+            }
+            let text = format!("{:?}: {err}", err.kind());
+            if let Ok(mut g) = e.first_error.lock() {
+                g.get_or_insert_with(|| text.clone());
+            }
+            if let Ok(mut g) = e.last_error.lock() {
+                *g = Some(text);
             }
         },
         None,

@@ -35,7 +35,7 @@ pub struct Args {
     /// The tracker's service, `fencing/tracker/<name>` (a real participant's games).
     #[arg(long, default_value = fencing_tracking::DEFAULT_TRACKER_SERVICE)]
     tracker_service: String,
-    /// Where the score cues go in a real participant's games: none, wav:PATH, or device.
+    /// Where the score cues go in a real participant's games: none, wav:PATH, device, or device:HOST (alsa, pulseaudio; built with --features sound-device).
     #[arg(long, default_value = "none")]
     audio: String,
     /// A real participant's heart rate: the sensor bridge's service, `fencing/heart_rate/<name>`
