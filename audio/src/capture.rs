@@ -701,6 +701,7 @@ pub fn device_capture_bench(cfg: &CueConfig, ticks: u64) -> serde_json::Value {
                 "tones": r.analysis.bursts,
                 "expected": r.analysis.expected,
                 "faults": r.analysis.faults.len(),
+                "first_fault": r.analysis.faults.first(),
                 "dropouts": r.analysis.dropouts,
                 "server_underruns": pulse.underruns().saturating_sub(before),
                 "callback_frames_max": r.device.max_buffer_frames,

@@ -6,6 +6,8 @@
 //!
 //! The engine:
 //! - [`game_loop`]: the tick (read, decide, act, score, emit), its clocks and its sinks.
+//! - [`env`]: the game stepped from outside (reset, step with the defender's action), which the
+//!   Python environments wrap.
 //! - [`robot`]: the simulated arm (plants behind `ArmHardware`), model and kinematics.
 //! - [`controller`]: the Jacobian-transpose controller, its trajectory and safety limits.
 //! - [`recorder`]: the recorder thread writing every game to a rerun `.rrd` file.
@@ -32,6 +34,7 @@ pub mod calibration;
 pub mod cma_es;
 pub mod config;
 pub mod controller;
+pub mod env;
 pub mod game_loop;
 pub mod offline;
 pub mod participant_calibration;

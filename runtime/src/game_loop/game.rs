@@ -221,6 +221,8 @@ pub struct Game<H: ArmHardware = SimArm> {
     /// The robot's bat as the last tick's report measured it (the arm's state now), so that the
     /// read phase does not run the forward kinematics again.
     robot: BatState,
+    /// A tick read by [`Game::observe`] and waiting for [`Game::advance`], with its time.
+    pending: Option<(Sensed, u64)>,
 }
 
 impl<H: ArmHardware> Game<H> {
@@ -253,6 +255,7 @@ impl<H: ArmHardware> Game<H> {
             max_past_line: f64::NEG_INFINITY,
             aborted: None,
             cues: CueScheduler::disabled(),
+            pending: None,
         }
     }
 
@@ -291,9 +294,38 @@ impl<H: ArmHardware> Game<H> {
     pub fn tick(&mut self, now_ns: u64, lateness_ns: u64, tick_ns: u64) -> TickRecord {
         let sensed = self.read(now_ns);
         let action = self.decide(&sensed);
-        let acted = self.act(&sensed, action, lateness_ns);
-        let scored = self.score(&sensed, &acted);
-        self.emit(&sensed, &acted, &scored, lateness_ns, now_ns + tick_ns)
+        self.act_score_emit(&sensed, action, lateness_ns, now_ns + tick_ns)
+    }
+
+    /// The first half of a tick decided outside the game ([`crate::env`]): the read phase at
+    /// `now_ns`, and the observation v1 the defender policy would be given (none without a
+    /// track: then [`Game::advance`] must be given no action, as decide gives none). The tick is
+    /// pending until [`Game::advance`]; a second call reads again and replaces it.
+    pub fn observe(&mut self, now_ns: u64) -> Option<Observation> {
+        let sensed = self.read(now_ns);
+        let obs = Self::observation(&self.arena, &sensed);
+        self.pending = Some((sensed, now_ns));
+        obs
+    }
+
+    /// The second half: the pending tick's act, score and emit phases with `action` in place of
+    /// the defender policy's, exactly as [`Game::tick`] runs them. `None` if no tick is pending.
+    pub fn advance(&mut self, action: Option<[f32; ACTION_DIM]>, lateness_ns: u64, tick_ns: u64) -> Option<TickRecord> {
+        let (sensed, now_ns) = self.pending.take()?;
+        Some(self.act_score_emit(&sensed, action, lateness_ns, now_ns + tick_ns))
+    }
+
+    /// act, score and emit.
+    fn act_score_emit(&mut self, sensed: &Sensed, action: Option<[f32; ACTION_DIM]>, lateness_ns: u64, next_tick_ns: u64) -> TickRecord {
+        let acted = self.act(sensed, action, lateness_ns);
+        let scored = self.score(sensed, &acted);
+        self.emit(sensed, &acted, &scored, lateness_ns, next_tick_ns)
+    }
+
+    /// The defender's observation v1 of a read, if the person is tracked.
+    fn observation(arena: &Arena, sensed: &Sensed) -> Option<Observation> {
+        let person = sensed.person.estimate?;
+        Some(Observation::build(&person, &sensed.robot, arena.target.centre_m, sensed.elapsed_fraction))
     }
 
     /// read: the person's bat (tracker estimate, and the truth in simulation) and the robot's
@@ -311,8 +343,7 @@ impl<H: ArmHardware> Game<H> {
     /// decide: observation v1 → the defender policy → action v1. No track, no action; a policy
     /// error becomes a NaN action, which the watchdog judges and holds on.
     fn decide(&mut self, sensed: &Sensed) -> Option<[f32; ACTION_DIM]> {
-        let person = sensed.person.estimate?;
-        let obs = Observation::build(&person, &sensed.robot, self.arena.target.centre_m, sensed.elapsed_fraction);
+        let obs = Self::observation(&self.arena, sensed)?;
         Some(match self.defender.act(&obs) {
             Ok(a) => a.values,
             Err(_) => {

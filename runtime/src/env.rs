@@ -1,0 +1,162 @@
+//! The game stepped from outside: the core of the Python environments (issue 19), which wrap it.
+//!
+//! It is the very game `fencing simulate` plays — the same plant, controller and safety limits,
+//! simulated tracker and filter, rules and synthetic players, built by the same
+//! [`simulated_game`] — with the defender's decision handed out: [`DefenderEnv::reset`] returns
+//! the first observation v1 the defender policy would be given, and [`DefenderEnv::step`] takes
+//! the action v1 the policy would have returned and plays on to the next decision.
+//!
+//! How it stays the same game: [`Game::tick`] is read → decide → act → score → emit; the
+//! environment calls [`Game::observe`] (read, and the observation decide builds) and
+//! [`Game::advance`] (act, score, emit with the given action), the same code `tick` runs, on the
+//! clock `play` uses in simulation (tick k at start + k · tick, never late). A tick without a
+//! track has no decision (decide returns none and the arm holds), so the environment plays it
+//! itself and adds its score change to the step's reward. `runtime/tests/game_env.rs` checks it
+//! tick for tick against [`play`](crate::game_loop::play).
+//!
+//! Actions are taken as the runtime takes them, not checked here: the controller scales the
+//! action v1 to its bounds and clips there, and a non-finite value holds the arm (the watchdog),
+//! as a policy's NaN does. The step reports the tick's record, so a caller sees the hold.
+
+use fencing_policies::{Action, Library, Observation, Policy, PolicyError, Role, OBSERVATION_V1_LEN};
+
+use crate::controller::ACTION_DIM;
+use crate::game_loop::setup::{policies, simulated_game, SetupError, SimulationSettings, SIMULATION_START_NS};
+use crate::game_loop::{Game, GameSummary, TickRecord};
+
+/// The defender's seat in an environment's game: the environment decides, so the game never
+/// asks this policy (if it did, it would get an error and the arm would hold).
+#[derive(Debug)]
+struct OutsideDefender;
+
+impl Policy for OutsideDefender {
+    fn name(&self) -> &str {
+        "outside"
+    }
+    fn role(&self) -> Role {
+        Role::Defender
+    }
+    fn reset(&mut self, _seed: u64) {}
+    fn act(&mut self, _observation: &Observation) -> Result<Action, PolicyError> {
+        Err(PolicyError::Evaluation { policy: "outside".into(), reason: "the environment's caller decides".into() })
+    }
+}
+
+/// What went wrong outside the game.
+#[derive(Debug, thiserror::Error)]
+pub enum EnvError {
+    /// The game could not be set up (a name not in the library, a bad setting).
+    #[error(transparent)]
+    Setup(#[from] SetupError),
+    /// `step` before `reset`, or after the game ended.
+    #[error("step without a game in progress: call reset first (the last game {0})")]
+    NoGame(&'static str),
+}
+
+/// One step: what the tick (and any undecided ticks after it) did, and the next decision.
+#[derive(Debug, Clone)]
+pub struct EnvStep {
+    /// The next decision's observation v1 (zeros once the game is over).
+    pub observation: [f32; OBSERVATION_V1_LEN],
+    /// The defender's reward: minus the official score's change over this step's ticks.
+    pub reward: f64,
+    /// The round is over (or the game was aborted by the pacing policy).
+    pub terminated: bool,
+    /// Ticks played by this step: the decided one and those without a track after it (the
+    /// first step also those before the first decision).
+    pub ticks: u32,
+    /// The decided tick's record (events, contacts, interventions, truth).
+    pub record: TickRecord,
+    /// The summary, once terminated.
+    pub summary: Option<GameSummary>,
+}
+
+/// The defender's side of a simulated game against a named attacker of the library.
+pub struct DefenderEnv {
+    settings: SimulationSettings,
+    library: Library,
+    attacker: String,
+    game: Option<Game>,
+    tick_ns: u64,
+    /// The tick to play next.
+    k: u64,
+    /// The official score after the last tick played.
+    score: i64,
+    /// Ticks played by `reset` before the first decision, and their reward: the first step
+    /// counts them.
+    carried: (u32, f64),
+    ended: &'static str,
+}
+
+impl std::fmt::Debug for DefenderEnv {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("DefenderEnv").field("attacker", &self.attacker).field("tick", &self.k).finish_non_exhaustive()
+    }
+}
+
+impl DefenderEnv {
+    /// An environment against `attacker` (a name `fencing simulate --attacker` takes) in the
+    /// shipped library. Fails if the name is not there.
+    pub fn new(settings: SimulationSettings, attacker: &str) -> Result<Self, EnvError> {
+        let library = Library::shipped();
+        // Instantiated once here so that a bad name fails now, not at the first reset.
+        policies(&library, &settings, "heuristic", attacker)?;
+        let tick_ns = (settings.rules.tick_s * 1e9).round() as u64;
+        Ok(Self { settings, library, attacker: attacker.to_string(), game: None, tick_ns, k: 0, score: 0, carried: (0, 0.0), ended: "was never started" })
+    }
+
+    /// The observation length (observation v1).
+    pub const OBSERVATION_LEN: usize = OBSERVATION_V1_LEN;
+    /// The action length (action v1).
+    pub const ACTION_LEN: usize = ACTION_DIM;
+
+    /// A new game with `seed` (the same seed as `fencing simulate --seed` gives the same
+    /// attacker, tracker noise and arm), played up to the defender's first decision.
+    pub fn reset(&mut self, seed: u64) -> Result<[f32; OBSERVATION_V1_LEN], EnvError> {
+        let (_, attacker) = policies(&self.library, &self.settings, "heuristic", &self.attacker)?;
+        let game = simulated_game(&self.settings, Box::new(OutsideDefender), attacker, seed)?;
+        self.game = Some(game);
+        self.k = 0;
+        self.score = 0;
+        let mut reward = 0.0;
+        let mut ticks = 0;
+        let (obs, _) = self.play_to_next_decision(&mut reward, &mut ticks);
+        self.carried = (ticks, reward);
+        Ok(obs.map_or([0.0; OBSERVATION_V1_LEN], |o| o.values))
+    }
+
+    /// Play the pending decision with `action`, then on to the next decision.
+    pub fn step(&mut self, action: [f32; ACTION_DIM]) -> Result<EnvStep, EnvError> {
+        let game = self.game.as_mut().ok_or(EnvError::NoGame(self.ended))?;
+        let record = game.advance(Some(action), 0, self.tick_ns).ok_or(EnvError::NoGame(self.ended))?;
+        self.k += 1;
+        let (carried_ticks, carried_reward) = std::mem::take(&mut self.carried);
+        let mut reward = carried_reward - (record.frame.score - self.score) as f64;
+        self.score = record.frame.score;
+        let mut ticks = 1 + carried_ticks;
+        let (obs, summary) = self.play_to_next_decision(&mut reward, &mut ticks);
+        let terminated = summary.is_some();
+        Ok(EnvStep { observation: obs.map_or([0.0; OBSERVATION_V1_LEN], |o| o.values), reward, terminated, ticks, record, summary })
+    }
+
+    /// Observe at each next tick; play those without a decision; stop at a decision (its
+    /// observation) or at the game's end (its summary, and the game dropped).
+    fn play_to_next_decision(&mut self, reward: &mut f64, ticks: &mut u32) -> (Option<Observation>, Option<GameSummary>) {
+        let Some(game) = self.game.as_mut() else { return (None, None) };
+        while !game.is_over() {
+            let now = SIMULATION_START_NS + self.k * self.tick_ns;
+            if let Some(obs) = game.observe(now) {
+                return (Some(obs), None);
+            }
+            let Some(record) = game.advance(None, 0, self.tick_ns) else { break };
+            self.k += 1;
+            *ticks += 1;
+            *reward -= (record.frame.score - self.score) as f64;
+            self.score = record.frame.score;
+        }
+        let summary = game.summary();
+        self.game = None;
+        self.ended = "has ended";
+        (None, Some(summary))
+    }
+}

@@ -1,0 +1,85 @@
+//! The environment is the game `play` plays (issue 19's core): stepped with the actions the
+//! heuristic defender itself returns for the environment's observations, it gives the same
+//! records, tick for tick, and the same summary as the loop with the heuristic deciding; the
+//! rewards add up to minus the score; a NaN action holds the arm as a policy's NaN does; misuse
+//! is an error, not a panic.
+
+use fencing_game::{Arena, Rules};
+use fencing_policies::{Library, Observation, Role};
+use fencing_runtime::env::{DefenderEnv, EnvError};
+use fencing_runtime::game_loop::setup::{derive_seed, policies, simulated_game, streams, SimulationSettings, SIMULATION_START_NS};
+use fencing_runtime::game_loop::{play, BufferSink, SimulatedClock, TickRecord};
+
+fn settings() -> SimulationSettings {
+    SimulationSettings::new(Arena::default(), Rules::default())
+}
+
+/// The record without its wall-clock compute time, which differs from run to run.
+fn comparable(r: &TickRecord) -> TickRecord {
+    TickRecord { compute_ns: 0, ..*r }
+}
+
+#[test]
+fn stepped_with_the_heuristics_own_actions_it_is_the_simulated_game_tick_for_tick() {
+    let s = settings();
+    let library = Library::shipped();
+    for (attacker, seed) in [("stab", 1u64), ("person", 7), ("evasive", 3)] {
+        // The loop, the heuristic deciding: what `fencing simulate` runs.
+        let (d, a) = policies(&library, &s, "heuristic", attacker).unwrap();
+        let mut game = simulated_game(&s, d, a, seed).unwrap();
+        let mut sink = BufferSink::with_capacity(s.rules.round_ticks as usize * 4);
+        let mut clock = SimulatedClock::starting_at(SIMULATION_START_NS);
+        let summary = play(&mut game, &mut clock, &mut sink);
+
+        // The environment, the heuristic's actions handed in from outside.
+        let mut env = DefenderEnv::new(s, attacker).unwrap();
+        let mut heuristic = library.instantiate("heuristic", Role::Defender, &s.arena, s.rules.tick_s as f32).unwrap();
+        heuristic.reset(derive_seed(seed, streams::DEFENDER));
+        let mut obs = env.reset(seed).unwrap();
+        let (mut reward, mut ticks, mut steps) = (0.0, 0u32, 0usize);
+        let end = loop {
+            let action = heuristic.act(&Observation { values: obs }).unwrap().values;
+            let step = env.step(action).unwrap();
+            let k = step.record.loop_tick as usize;
+            assert_eq!(comparable(&step.record), comparable(&sink.records[k]), "{attacker} seed {seed}: tick {k}");
+            reward += step.reward;
+            ticks += step.ticks;
+            steps += 1;
+            obs = step.observation;
+            if step.terminated {
+                break step.summary.expect("a terminated step has the summary");
+            }
+        };
+        assert_eq!(ticks as usize, sink.records.len(), "{attacker}: every tick played");
+        assert!(steps > sink.records.len() / 2, "{attacker}: {steps} decisions of {} ticks", sink.records.len());
+        // The same summary in every count; only the defender's name differs (the environment's
+        // seat is "outside").
+        assert_eq!(end.defender, "outside");
+        assert_eq!(fencing_runtime::game_loop::GameSummary { defender: summary.defender.clone(), ..end }, summary, "{attacker} seed {seed}");
+        assert_eq!(reward, -(summary.score.total as f64), "{attacker}: the defender's rewards are minus the score");
+        println!("{attacker} seed {seed}: {steps} decisions, {ticks} ticks, score {}", summary.score.total);
+        // The game is over: stepping again is an error.
+        assert!(matches!(env.step([0.0; 6]), Err(EnvError::NoGame(_))));
+        // Reset starts the same game again.
+        assert_eq!(env.reset(seed).unwrap(), {
+            let mut e = DefenderEnv::new(s, attacker).unwrap();
+            e.reset(seed).unwrap()
+        });
+    }
+}
+
+#[test]
+fn a_nan_action_holds_the_arm_and_misuse_is_an_error() {
+    let s = settings();
+    let mut env = DefenderEnv::new(s, "stab").unwrap();
+    assert!(matches!(env.step([0.0; 6]), Err(EnvError::NoGame(_))), "step before reset");
+    let e = DefenderEnv::new(s, "no-such-attacker").unwrap_err();
+    assert!(e.to_string().contains("no-such-attacker"), "{e}");
+    env.reset(2).unwrap();
+    let step = env.step([f32::NAN, 0.0, 0.0, 0.0, 0.0, 0.0]).unwrap();
+    assert!(matches!(step.record.arm_mode, fencing_runtime::controller::ArmMode::Hold(_)), "{:?}", step.record.arm_mode);
+    // Far out of bounds is clipped by the controller, as a policy's would be: the game goes on.
+    let step = env.step([1e9, -1e9, 1e9, -1e9, 1e9, -1e9]).unwrap();
+    assert!(!step.terminated);
+    assert!(step.record.joint_position_rad.iter().all(|q| q.is_finite()));
+}
