@@ -163,6 +163,51 @@ pub fn game_bench(games: u32) -> Value {
         "heuristic_on_rapier": rapier,
         "rapier_game_over_fast_game": ratio,
         "all_cores": games_on_all_cores(&fast, games.max(2)),
+        "environment": env_figures(&fast, games, &heuristic),
+    })
+}
+
+/// The same games (heuristic against `stab`, seeds 1…) stepped through [`crate::env::DefenderEnv`]
+/// with the heuristic's own actions handed in from outside: what a caller of the environment
+/// pays over the loop (the Python environments add their own call overhead on top).
+fn env_figures(settings: &SimulationSettings, games: u32, loop_figures: &Value) -> Value {
+    let library = Library::shipped();
+    let mut wall = Vec::new();
+    let mut steps = 0u64;
+    for g in 0..games {
+        let seed = u64::from(g) + 1;
+        let Ok(mut env) = crate::env::DefenderEnv::new(*settings, "stab") else { return json!({ "error": "no `stab` attacker" }) };
+        let Ok(mut heuristic) = library.instantiate("heuristic", Role::Defender, &settings.arena, settings.rules.tick_s as f32) else {
+            return json!({ "error": "no heuristic" });
+        };
+        heuristic.reset(crate::game_loop::setup::derive_seed(seed, crate::game_loop::setup::streams::DEFENDER));
+        let t = Instant::now();
+        let Ok(mut obs) = env.reset(seed) else { return json!({ "error": "reset failed" }) };
+        loop {
+            let action = heuristic.act(&Observation { values: obs }).map_or([0.0; 6], |a| a.values);
+            let Ok(step) = env.step(action) else { return json!({ "error": "step failed" }) };
+            steps += 1;
+            obs = step.observation;
+            if step.terminated {
+                break;
+            }
+        }
+        wall.push(t.elapsed().as_secs_f64());
+    }
+    if wall.is_empty() {
+        return json!({ "games": 0 });
+    }
+    let total: f64 = wall.iter().sum();
+    wall.sort_by(f64::total_cmp);
+    let median = wall[wall.len() / 2];
+    let loop_median = loop_figures["game_wall_s_median"].as_f64();
+    json!({
+        "attacker": "stab",
+        "games": games,
+        "game_wall_s_median": median,
+        "steps_per_s_one_core": steps as f64 / total,
+        "speedup_over_real_time_one_core": settings.rules.round_s() / median,
+        "env_over_loop_game_wall": loop_median.map(|l| median / l),
     })
 }
 
