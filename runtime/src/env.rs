@@ -17,6 +17,15 @@
 //! Actions are taken as the runtime takes them, not checked here: the controller scales the
 //! action v1 to its bounds and clips there, and a non-finite value holds the arm (the watchdog),
 //! as a policy's NaN does. The step reports the tick's record, so a caller sees the hold.
+//!
+//! [`AttackerEnv`] is the same for the person's side: the synthetic person's attacker policy
+//! decides in each tick's emit phase, after the robot has moved, on its own bat and the robot's
+//! as they are ([`Game::attacker_observation`]); the environment hands that observation out and
+//! moves the bat by the caller's action ([`Game::attack`]), as the emit phase moves it by the
+//! policy's (a non-finite action holds the bat, and is counted, as a policy's is). The person's
+//! first pose is the one a policy without a kinematic start gets (a trained network): the
+//! synthetic players' guard. The tones the person hears are in each step's record
+//! (`record.frame.events`).
 
 use fencing_policies::{Action, Library, Observation, Policy, PolicyError, Role, OBSERVATION_V1_LEN};
 
@@ -35,6 +44,24 @@ impl Policy for OutsideDefender {
     }
     fn role(&self) -> Role {
         Role::Defender
+    }
+    fn reset(&mut self, _seed: u64) {}
+    fn act(&mut self, _observation: &Observation) -> Result<Action, PolicyError> {
+        Err(PolicyError::Evaluation { policy: "outside".into(), reason: "the environment's caller decides".into() })
+    }
+}
+
+/// The person's seat in an environment's game: the environment decides (the game's emit phase
+/// keeps the observation instead of asking this policy).
+#[derive(Debug)]
+struct OutsideAttacker;
+
+impl Policy for OutsideAttacker {
+    fn name(&self) -> &str {
+        "outside"
+    }
+    fn role(&self) -> Role {
+        Role::Attacker
     }
     fn reset(&mut self, _seed: u64) {}
     fn act(&mut self, _observation: &Observation) -> Result<Action, PolicyError> {
@@ -158,5 +185,90 @@ impl DefenderEnv {
         self.game = None;
         self.ended = "has ended";
         (None, Some(summary))
+    }
+}
+
+/// The person's side of a simulated game against a named defender of the library.
+pub struct AttackerEnv {
+    settings: SimulationSettings,
+    library: Library,
+    defender: String,
+    game: Option<Game>,
+    tick_ns: u64,
+    /// The tick to play next.
+    k: u64,
+    /// The official score after the last tick played.
+    score: i64,
+    last_record: Option<TickRecord>,
+    ended: &'static str,
+}
+
+impl std::fmt::Debug for AttackerEnv {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("AttackerEnv").field("defender", &self.defender).field("tick", &self.k).finish_non_exhaustive()
+    }
+}
+
+impl AttackerEnv {
+    /// An environment against `defender` (a name `fencing simulate --defender` takes) in the
+    /// shipped library. Fails if the name is not there.
+    pub fn new(settings: SimulationSettings, defender: &str) -> Result<Self, EnvError> {
+        let library = Library::shipped();
+        policies(&library, &settings, defender, "stab")?;
+        let tick_ns = (settings.rules.tick_s * 1e9).round() as u64;
+        Ok(Self { settings, library, defender: defender.to_string(), game: None, tick_ns, k: 0, score: 0, last_record: None, ended: "was never started" })
+    }
+
+    /// A new game with `seed` (the defender, the tracker noise and the arm as `fencing
+    /// simulate --seed` has them), played to the person's first decision: the end of tick 0.
+    pub fn reset(&mut self, seed: u64) -> Result<[f32; OBSERVATION_V1_LEN], EnvError> {
+        let (defender, _) = policies(&self.library, &self.settings, &self.defender, "stab")?;
+        self.game = Some(simulated_game(&self.settings, defender, Box::new(OutsideAttacker), seed)?.with_outside_attacker());
+        self.k = 0;
+        self.score = 0;
+        let (obs, _, _, _, _) = self.play_tick();
+        Ok(obs)
+    }
+
+    /// Move the person's bat by `action` (action v1 at the attacker's scale) and play the next
+    /// tick; the reward is the official score's change over it (the person's).
+    pub fn step(&mut self, action: [f32; ACTION_DIM]) -> Result<EnvStep, EnvError> {
+        let game = self.game.as_mut().ok_or(EnvError::NoGame(self.ended))?;
+        if !game.attack(Action { values: action }) {
+            return Err(EnvError::NoGame(self.ended));
+        }
+        let (observation, reward, terminated, record, summary) = self.play_tick();
+        let record = record.ok_or(EnvError::NoGame(self.ended))?;
+        Ok(EnvStep { observation, reward, terminated, ticks: 1, record, summary })
+    }
+
+    /// One tick with the defender deciding inside; the person's observation from its emit.
+    fn play_tick(&mut self) -> ([f32; OBSERVATION_V1_LEN], f64, bool, Option<TickRecord>, Option<GameSummary>) {
+        let Some(game) = self.game.as_mut() else { return ([0.0; OBSERVATION_V1_LEN], 0.0, true, None, None) };
+        if game.is_over() {
+            return ([0.0; OBSERVATION_V1_LEN], 0.0, true, None, self.end());
+        }
+        let now = SIMULATION_START_NS + self.k * self.tick_ns;
+        let record = game.tick(now, 0, self.tick_ns);
+        self.k += 1;
+        self.last_record = Some(record);
+        let reward = (record.frame.score - self.score) as f64;
+        self.score = record.frame.score;
+        match (game.is_over(), game.attacker_observation()) {
+            (false, Some(obs)) => (obs.values, reward, false, Some(record), None),
+            _ => ([0.0; OBSERVATION_V1_LEN], reward, true, Some(record), self.end()),
+        }
+    }
+
+    /// The last tick's record: after `reset`, tick 0's (what the person heard is in its
+    /// `frame.events`, unless it was `paused`).
+    pub fn last_record(&self) -> Option<&TickRecord> {
+        self.last_record.as_ref()
+    }
+
+    fn end(&mut self) -> Option<GameSummary> {
+        let game = self.game.take()?;
+        self.ended = "has ended";
+        Some(game.summary())
     }
 }

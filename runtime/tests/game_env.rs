@@ -6,7 +6,9 @@
 
 use fencing_game::{Arena, Rules};
 use fencing_policies::{Library, Observation, Role};
-use fencing_runtime::env::{DefenderEnv, EnvError};
+use fencing_game::BatEnds;
+use fencing_policies::{Action, Policy, PolicyError};
+use fencing_runtime::env::{AttackerEnv, DefenderEnv, EnvError};
 use fencing_runtime::game_loop::setup::{derive_seed, policies, simulated_game, streams, SimulationSettings, SIMULATION_START_NS};
 use fencing_runtime::game_loop::{play, BufferSink, SimulatedClock, TickRecord};
 
@@ -14,9 +16,11 @@ fn settings() -> SimulationSettings {
     SimulationSettings::new(Arena::default(), Rules::default())
 }
 
-/// The record without its wall-clock compute time, which differs from run to run.
-fn comparable(r: &TickRecord) -> TickRecord {
-    TickRecord { compute_ns: 0, ..*r }
+/// The record without its wall-clock compute time, which differs from run to run, as text: a
+/// tick without a track has a NaN estimate, which `==` never equals, and `{:?}` prints every
+/// float exactly (shortest round trip), so equal text is equal values.
+fn comparable(r: &TickRecord) -> String {
+    format!("{:?}", TickRecord { compute_ns: 0, ..*r })
 }
 
 #[test]
@@ -82,4 +86,88 @@ fn a_nan_action_holds_the_arm_and_misuse_is_an_error() {
     let step = env.step([1e9, -1e9, 1e9, -1e9, 1e9, -1e9]).unwrap();
     assert!(!step.terminated);
     assert!(step.record.joint_position_rad.iter().all(|q| q.is_finite()));
+}
+
+/// An attacker with no kinematic start (as a trained network has none), acting as `inner`: the
+/// loop's side of the attacker environment's comparison.
+struct NoStart(Box<dyn Policy>);
+
+impl Policy for NoStart {
+    fn name(&self) -> &str {
+        self.0.name()
+    }
+    fn role(&self) -> Role {
+        Role::Attacker
+    }
+    fn reset(&mut self, seed: u64) {
+        self.0.reset(seed);
+    }
+    fn act(&mut self, observation: &Observation) -> Result<Action, PolicyError> {
+        self.0.act(observation)
+    }
+    fn start_bat(&self) -> Option<BatEnds> {
+        None
+    }
+    fn hear(&mut self, events: &fencing_game::TickEvents) {
+        self.0.hear(events);
+    }
+}
+
+#[test]
+fn the_attackers_side_stepped_with_a_policys_own_actions_is_the_simulated_game_tick_for_tick() {
+    let s = settings();
+    let library = Library::shipped();
+    let tick_s = s.rules.tick_s as f32;
+    for (attacker, seed) in [("stab", 1u64), ("person", 7), ("evasive", 3)] {
+        let d = library.instantiate("heuristic", Role::Defender, &s.arena, tick_s).unwrap();
+        let a = library.instantiate(attacker, Role::Attacker, &s.arena, tick_s).unwrap();
+        let mut game = simulated_game(&s, d, Box::new(NoStart(a)), seed).unwrap();
+        let mut sink = BufferSink::with_capacity(s.rules.round_ticks as usize * 4);
+        let mut clock = SimulatedClock::starting_at(SIMULATION_START_NS);
+        let summary = play(&mut game, &mut clock, &mut sink);
+
+        let mut env = AttackerEnv::new(s, "heuristic").unwrap();
+        let mut person = library.instantiate(attacker, Role::Attacker, &s.arena, tick_s).unwrap();
+        person.reset(derive_seed(seed, streams::ATTACKER));
+        let mut obs = env.reset(seed).unwrap();
+        let first = *env.last_record().unwrap();
+        assert_eq!(comparable(&first), comparable(&sink.records[0]));
+        // What the person heard at the end of the tick, before deciding (the emit phase's order).
+        let hear = |p: &mut Box<dyn Policy>, r: &TickRecord| {
+            if !r.paused {
+                p.hear(&r.frame.events);
+            }
+        };
+        hear(&mut person, &first);
+        let (mut reward, mut ticks) = (0.0, 1usize);
+        let end = loop {
+            let action = person.act(&Observation { values: obs }).map_or([f32::NAN; 6], |a| a.values);
+            let step = env.step(action).unwrap();
+            let k = step.record.loop_tick as usize;
+            assert_eq!(k, ticks, "{attacker}: one tick a step");
+            assert_eq!(comparable(&step.record), comparable(&sink.records[k]), "{attacker} seed {seed}: tick {k}");
+            hear(&mut person, &step.record);
+            reward += step.reward;
+            ticks += 1;
+            obs = step.observation;
+            if step.terminated {
+                break step.summary.expect("a terminated step has the summary");
+            }
+        };
+        assert_eq!(ticks, sink.records.len(), "{attacker}: every tick played");
+        assert_eq!(end.attacker, "outside");
+        assert_eq!(fencing_runtime::game_loop::GameSummary { attacker: summary.attacker.clone(), ..end }, summary, "{attacker} seed {seed}");
+        assert_eq!(reward, summary.score.total as f64, "{attacker}: the person's rewards are the score");
+        println!("attacker side, {attacker} seed {seed}: {ticks} ticks, score {}", summary.score.total);
+        assert!(matches!(env.step([0.0; 6]), Err(EnvError::NoGame(_))));
+    }
+    // A NaN move holds the bat where it is; a bad name is an error naming it.
+    let mut env = AttackerEnv::new(s, "heuristic").unwrap();
+    assert!(matches!(env.step([0.0; 6]), Err(EnvError::NoGame(_))), "step before reset");
+    assert!(AttackerEnv::new(s, "no-such-defender").unwrap_err().to_string().contains("no-such-defender"));
+    env.reset(5).unwrap();
+    let before = env.last_record().unwrap().true_attacker.unwrap().ends;
+    let step = env.step([f32::NAN; 6]).unwrap();
+    let after = step.record.true_attacker.unwrap().ends;
+    assert_eq!((before.tip, before.grip), (after.tip, after.grip), "the bat held");
 }

@@ -18,7 +18,7 @@
 
 use fencing_audio::CueScheduler;
 use fencing_game::{classify, Arena, BatState, Frame, Referee, RoundSummary, Rules, TickContacts, TickEvents};
-use fencing_policies::{Observation, Policy};
+use fencing_policies::{Action, Observation, Policy};
 use fencing_tracking::TrackStatus;
 use serde::Serialize;
 
@@ -223,6 +223,11 @@ pub struct Game<H: ArmHardware = SimArm> {
     robot: BatState,
     /// A tick read by [`Game::observe`] and waiting for [`Game::advance`], with its time.
     pending: Option<(Sensed, u64)>,
+    /// The synthetic person's decisions are made outside ([`Game::with_outside_attacker`]).
+    outside_attacker: bool,
+    /// The attacker's observation at the last emit and the tick its move is for, waiting for
+    /// [`Game::attack`].
+    pending_attack: Option<(Observation, u64)>,
 }
 
 impl<H: ArmHardware> Game<H> {
@@ -256,7 +261,30 @@ impl<H: ArmHardware> Game<H> {
             aborted: None,
             cues: CueScheduler::disabled(),
             pending: None,
+            outside_attacker: false,
+            pending_attack: None,
         }
+    }
+
+    /// Leave the synthetic person's moves to a caller ([`crate::env::AttackerEnv`]): each
+    /// tick's emit phase keeps the observation its attacker policy would have been given
+    /// ([`Game::attacker_observation`]) and the bat moves when [`Game::attack`] is called.
+    pub fn with_outside_attacker(mut self) -> Self {
+        self.outside_attacker = true;
+        self
+    }
+
+    /// The observation the attacker is waiting to act on, if any.
+    pub fn attacker_observation(&self) -> Option<Observation> {
+        self.pending_attack.map(|(o, _)| o)
+    }
+
+    /// Move the synthetic person's bat by `action` (action v1, attacker scale) for the next
+    /// tick, as the emit phase moves it by its attacker policy's; false if no move is pending.
+    pub fn attack(&mut self, action: Action) -> bool {
+        let Some((_, next_tick_ns)) = self.pending_attack.take() else { return false };
+        self.person.apply_attack(&Ok(action), next_tick_ns);
+        true
     }
 
     /// Play the score cues through `cues` (wait-free; the default plays none).
@@ -442,7 +470,11 @@ impl<H: ArmHardware> Game<H> {
             // What the cues play is what the person hears.
             self.person.hear(&scored.events);
         }
-        let _ = self.person.advance(&self.robot, sensed.elapsed_fraction, next_tick_ns);
+        if self.outside_attacker {
+            self.pending_attack = self.person.attacker_observation(&self.robot, sensed.elapsed_fraction).map(|o| (o, next_tick_ns));
+        } else {
+            let _ = self.person.advance(&self.robot, sensed.elapsed_fraction, next_tick_ns);
+        }
         let report = &acted.report;
         let record = TickRecord {
             loop_tick: self.loop_tick,

@@ -8,7 +8,7 @@
 //! Nothing in the tick knows which of the two it has (ros2_control's habit).
 
 use fencing_game::{Arena, BatEnds, BatState, Rot3, TipEnd, Vec3};
-use fencing_policies::{ActionScale, Observation, Policy, PolicyError};
+use fencing_policies::{Action, ActionScale, Observation, Policy, PolicyError};
 use fencing_tracking::{BatFilter, BatTrajectory, SimulatedTracker, TrackStatus, TrackerSample, TrackerSubscriber};
 use glamx::{DPose3, DQuat, DVec3};
 
@@ -250,12 +250,27 @@ impl PersonSide {
     /// After the robot has moved: a synthetic person moves its bat for the next tick, seeing
     /// its own bat and the robot's as they are (a person knows where their own bat is).
     pub fn advance(&mut self, defender: &BatState, elapsed_fraction: f32, next_tick_ns: u64) -> Result<(), PolicyError> {
+        let Some(obs) = self.attacker_observation(defender, elapsed_fraction) else { return Ok(()) };
         let PersonSide::Simulated(p) = self else { return Ok(()) };
-        let own = p.true_state();
-        let obs = Observation::build(&own, defender, p.target_centre_m, elapsed_fraction);
-        let bat = p.true_bat();
         let result = p.attacker.act(&obs);
-        let next = match &result {
+        self.apply_attack(&result, next_tick_ns);
+        result.map(|_| ())
+    }
+
+    /// What a synthetic person's attacker policy is given after the robot has moved: its own
+    /// bat and the robot's as they are (none for a tracked person, who decides for themselves).
+    pub fn attacker_observation(&self, defender: &BatState, elapsed_fraction: f32) -> Option<Observation> {
+        let PersonSide::Simulated(p) = self else { return None };
+        Some(Observation::build(&p.true_state(), defender, p.target_centre_m, elapsed_fraction))
+    }
+
+    /// Move a synthetic person's bat for the tick at `next_tick_ns` by the attacker's `result`:
+    /// the action applied to the bat at the attacker's scale, or, if it failed or is not finite,
+    /// the bat held where it is (and the failure counted).
+    pub fn apply_attack(&mut self, result: &Result<Action, PolicyError>, next_tick_ns: u64) {
+        let PersonSide::Simulated(p) = self else { return };
+        let bat = p.true_bat();
+        let next = match result {
             Ok(action) if action.first_non_finite().is_none() => action.apply_to(&bat, ActionScale::ATTACKER),
             _ => {
                 p.attacker_failures += 1;
@@ -264,6 +279,5 @@ impl PersonSide {
         };
         p.previous = bat;
         p.motion.push(next_tick_ns as f64 * 1e-9, next);
-        result.map(|_| ())
     }
 }
