@@ -98,6 +98,34 @@ pub struct EnvStep {
     pub summary: Option<GameSummary>,
 }
 
+// SAFETY (both environments' `Send`): a `Game` is not `Send` only because of
+// `PersonSide::Tracked`, whose iceoryx2 subscriber is single-threaded (an `Rc`). An environment's
+// games are built by `simulated_game` alone, whose person is always `PersonSide::Simulated`, so
+// no environment ever holds a subscriber; every other part of its game is `Send`, which
+// `_every_other_part_is_send` checks at compile time. The Python environments need `Send` to
+// step with the GIL released.
+unsafe impl Send for DefenderEnv {}
+unsafe impl Send for AttackerEnv {}
+
+#[allow(dead_code)]
+fn _every_other_part_is_send() {
+    fn send<T: Send>() {}
+    send::<crate::game_loop::SimulatedPerson>();
+    send::<crate::controller::DefenderArm>();
+    send::<Box<dyn Policy>>();
+    send::<fencing_game::Referee>();
+    send::<fencing_audio::CueScheduler>();
+    send::<crate::game_loop::PersonSense>();
+    send::<crate::game_loop::PacingPolicy>();
+    send::<crate::controller::InterventionCounts>();
+    send::<fencing_game::Arena>();
+    send::<fencing_game::Rules>();
+    send::<Library>();
+    send::<SimulationSettings>();
+    send::<Observation>();
+    send::<Option<TickRecord>>();
+}
+
 /// The defender's side of a simulated game against a named attacker of the library.
 pub struct DefenderEnv {
     settings: SimulationSettings,

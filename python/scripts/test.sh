@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# The Python environments' tests (issue 19): a virtual environment with the pinned packages
+# (.venv/python), the extension built into it by maturin in the profile the Rust tests use (dev,
+# sharing CARGO_TARGET_DIR, so the workspace's crates are not built twice), then pytest.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+VENV="${FENCING_PY_VENV:-.venv/python}"
+if [ ! -x "$VENV/bin/python" ]; then
+  python3 -m venv "$VENV"
+fi
+"$VENV/bin/pip" install -q --disable-pip-version-check -r python/requirements-test.txt
+VIRTUAL_ENV="$(cd "$VENV" && pwd)" PATH="$(cd "$VENV" && pwd)/bin:$PATH" \
+  "$VENV/bin/maturin" develop --quiet --manifest-path python/Cargo.toml --locked
+"$VENV/bin/python" -m pytest -q python/tests "$@"
