@@ -47,6 +47,47 @@ fn lock<T>(m: &Mutex<T>) -> PyResult<std::sync::MutexGuard<'_, T>> {
     m.lock().map_err(|_| PyRuntimeError::new_err("the environment was poisoned by an earlier failure"))
 }
 
+/// Both environments, for the two classes' shared methods (a `#[pyclass]` cannot be generic).
+trait Stepped: Send {
+    fn reset(&mut self, seed: u64) -> Result<[f32; OBSERVATION_V1_LEN], EnvError>;
+    fn step(&mut self, action: [f32; ACTION_V1_LEN]) -> Result<EnvStep, EnvError>;
+}
+
+impl Stepped for DefenderEnv {
+    fn reset(&mut self, seed: u64) -> Result<[f32; OBSERVATION_V1_LEN], EnvError> {
+        DefenderEnv::reset(self, seed)
+    }
+    fn step(&mut self, action: [f32; ACTION_V1_LEN]) -> Result<EnvStep, EnvError> {
+        DefenderEnv::step(self, action)
+    }
+}
+
+impl Stepped for AttackerEnv {
+    fn reset(&mut self, seed: u64) -> Result<[f32; OBSERVATION_V1_LEN], EnvError> {
+        AttackerEnv::reset(self, seed)
+    }
+    fn step(&mut self, action: [f32; ACTION_V1_LEN]) -> Result<EnvStep, EnvError> {
+        AttackerEnv::step(self, action)
+    }
+}
+
+/// Reset with the GIL released.
+fn reset_in<E: Stepped>(py: Python<'_>, m: &Mutex<E>, seed: u64) -> PyResult<Vec<f32>> {
+    let mut guard = lock(m)?;
+    let env = &mut *guard;
+    let obs = py.detach(|| env.reset(seed)).map_err(env_err)?;
+    Ok(obs.to_vec())
+}
+
+/// Step with the GIL released.
+fn step_in<E: Stepped>(py: Python<'_>, m: &Mutex<E>, action: &[f32]) -> PyResult<PyStep> {
+    let a = action_of(action)?;
+    let mut guard = lock(m)?;
+    let env = &mut *guard;
+    let s = py.detach(|| env.step(a)).map_err(env_err)?;
+    py_step(s)
+}
+
 /// The defender's side against a named attacker (`DefenderEnv` in Rust).
 #[pyclass(module = "fencing._fencing")]
 struct DefenderCore {
@@ -63,19 +104,12 @@ impl DefenderCore {
 
     /// The first observation of the game with `seed`.
     fn reset(&self, py: Python<'_>, seed: u64) -> PyResult<Vec<f32>> {
-        let mut guard = lock(&self.env)?;
-        let env = &mut *guard;
-        let obs = py.detach(|| env.reset(seed)).map_err(env_err)?;
-        Ok(obs.to_vec())
+        reset_in(py, &self.env, seed)
     }
 
     /// Play the decision with `action`: (observation, reward, terminated, ticks, record, summary).
     fn step(&self, py: Python<'_>, action: Vec<f32>) -> PyResult<PyStep> {
-        let a = action_of(&action)?;
-        let mut guard = lock(&self.env)?;
-        let env = &mut *guard;
-        let s = py.detach(|| env.step(a)).map_err(env_err)?;
-        py_step(s)
+        step_in(py, &self.env, &action)
     }
 }
 
@@ -93,19 +127,14 @@ impl AttackerCore {
         Ok(Self { env: Mutex::new(AttackerEnv::new(settings(), defender).map_err(env_err)?) })
     }
 
+    /// The first observation of the game with `seed` (the end of its tick 0).
     fn reset(&self, py: Python<'_>, seed: u64) -> PyResult<Vec<f32>> {
-        let mut guard = lock(&self.env)?;
-        let env = &mut *guard;
-        let obs = py.detach(|| env.reset(seed)).map_err(env_err)?;
-        Ok(obs.to_vec())
+        reset_in(py, &self.env, seed)
     }
 
+    /// Move the person's bat by `action` and play the next tick.
     fn step(&self, py: Python<'_>, action: Vec<f32>) -> PyResult<PyStep> {
-        let a = action_of(&action)?;
-        let mut guard = lock(&self.env)?;
-        let env = &mut *guard;
-        let s = py.detach(|| env.step(a)).map_err(env_err)?;
-        py_step(s)
+        step_in(py, &self.env, &action)
     }
 }
 

@@ -29,18 +29,9 @@ pub fn scripted_game() -> Vec<TickEvents> {
 }
 
 /// Amplitude of the component at `hz` in `x` (Goertzel; a pure tone of amplitude A at `hz`
-/// over whole cycles gives A).
+/// over whole cycles gives A): the capture analysis's own detector.
 pub fn tone_amp(x: &[f64], hz: f64, sample_rate: f64) -> f64 {
-    let w = std::f64::consts::TAU * hz / sample_rate;
-    let c = 2.0 * w.cos();
-    let (mut s1, mut s2) = (0.0f64, 0.0f64);
-    for &v in x {
-        let s0 = v + c * s1 - s2;
-        s2 = s1;
-        s1 = s0;
-    }
-    let p = (s1 * s1 + s2 * s2 - c * s1 * s2).max(0.0);
-    2.0 * p.sqrt() / x.len() as f64
+    fencing_audio::capture::tone_amp(x, hz, sample_rate)
 }
 
 /// A 16-bit mono WAV as samples scaled to full scale ±1, and its sample rate.
