@@ -9,7 +9,7 @@ use fencing_game::{BatEnds, Rot3, Vec3};
 /// product by twice the bat length; the projection of `tar − h_low` onto the segment divides it
 /// by the squared length |h_up − h_low|² instead. The printed form agrees with the projection
 /// only when L = 2 m (L² = 2L); for the 0.7 m bats here it lands at 0.35/1.0 = 35 % of the right
-/// parameter, i.e. on the wrong part of the bat. See `seed_printed_ht` and the tests.
+/// parameter, i.e. on another part of the bat. See `seed_printed_ht` and the tests.
 pub fn closest_point_on_segment(p: Vec3, a: Vec3, b: Vec3) -> (Vec3, f32) {
     let ab = b - a;
     let len2 = ab.length_squared();
@@ -20,7 +20,8 @@ pub fn closest_point_on_segment(p: Vec3, a: Vec3, b: Vec3) -> (Vec3, f32) {
     (a + ab * t, t)
 }
 
-/// The seed's printed ht, kept only to document (and test) the discrepancy. Never used to play.
+/// The seed's printed ht: played only by the built-in `heuristic-as-printed`
+/// ([`crate::heuristic::HClose::AsPrinted`]); `heuristic` plays the projection.
 pub fn seed_printed_ht(tar: Vec3, h_low: Vec3, h_up: Vec3, bat_length_m: f32) -> f32 {
     ((tar - h_low).dot(h_up - h_low) / (2.0 * bat_length_m)).clamp(0.0, 1.0)
 }

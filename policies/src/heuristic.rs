@@ -4,9 +4,10 @@
 //! of the previous tick; otherwise it computes a new one:
 //!
 //! - centre: b_p = tar + (h_close − tar) · uniform(0.5, 1), where h_close is the point of the
-//!   person's bat closest to the target centre — computed as the true projection onto the
-//!   segment ([`crate::geometry::closest_point_on_segment`] documents how the printed formula
-//!   differs);
+//!   person's bat closest to the target centre — by default computed as the true projection
+//!   onto the segment, as the seed's words say ([`crate::geometry::closest_point_on_segment`]
+//!   documents how the printed formula differs); [`HClose::AsPrinted`] computes it by the
+//!   seed's printed formula instead (the built-in `heuristic-as-printed`, see there);
 //! - orientation: the bat perpendicular to the person's bat, then turned by angles drawn
 //!   uniformly from [−25°, 25°] about the world x, y and z axes (in that order: R = Rz·Ry·Rx).
 //!
@@ -26,9 +27,14 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::action::{Action, ActionScale};
-use crate::geometry::{any_perpendicular, axis, closest_point_on_segment, rotation_vector_between};
+use crate::geometry::{any_perpendicular, axis, closest_point_on_segment, rotation_vector_between, seed_printed_ht};
 use crate::observation::Observation;
 use crate::policy::{Policy, PolicyError, Role};
+
+/// The built-in name of the heuristic defender (h_close by projection).
+pub const HEURISTIC: &str = "heuristic";
+/// The built-in name of the heuristic defender with h_close by the seed's printed formula.
+pub const HEURISTIC_AS_PRINTED: &str = "heuristic-as-printed";
 
 /// The heuristic's numbers, all from the seed.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -39,12 +45,32 @@ pub struct HeuristicConfig {
     pub keep_probability: f64,
     /// Range of the fraction of the way from the target centre to h_close. Seed: uniform(0.5, 1).
     pub distance_fraction_range: (f32, f32),
+    /// How h_close is computed.
+    pub h_close: HClose,
 }
 
 impl Default for HeuristicConfig {
     fn default() -> Self {
-        Self { max_angle_offset_deg: 25.0, keep_probability: 0.5, distance_fraction_range: (0.5, 1.0) }
+        Self { max_angle_offset_deg: 25.0, keep_probability: 0.5, distance_fraction_range: (0.5, 1.0), h_close: HClose::Projection }
     }
+}
+
+/// Which reading of the seed's h_close ("the point on the human's bat closest to the target")
+/// the heuristic plays.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum HClose {
+    /// The true closest point (the projection onto the bat's segment): what the seed's words say.
+    Projection,
+    /// The seed's printed formula, ht = clamp((tar − h_low)·(h_up − h_low) / (2·L_sword), 0, 1),
+    /// with h_low the person's grip, h_up its tip and L_sword the person's bat length. For a
+    /// 0.7 m bat it takes 0.35 of the true parameter, a point nearer the person's hand: the
+    /// robot's bat then stands off the line to the bat's tip. If the seed's code was what it
+    /// printed, its participants played this robot; `fencing calibrate-person --defender
+    /// heuristic-as-printed` measures the person model against it (README, "The person model").
+    AsPrinted {
+        /// L_sword, metres.
+        bat_length_m: f32,
+    },
 }
 
 /// What the heuristic decided on one tick (for tests and the record).
@@ -88,7 +114,10 @@ impl HeuristicDefender {
         let person = obs.attacker_ends();
         // The observation is relative to the target centre, so tar = 0 here.
         let tar = Vec3::ZERO;
-        let (h_close, _) = closest_point_on_segment(tar, person.grip, person.tip);
+        let h_close = match self.config.h_close {
+            HClose::Projection => closest_point_on_segment(tar, person.grip, person.tip).0,
+            HClose::AsPrinted { bat_length_m } => person.grip + (person.tip - person.grip) * seed_printed_ht(tar, person.grip, person.tip, bat_length_m),
+        };
         let (lo, hi) = self.config.distance_fraction_range;
         let u = self.rng.random_range(lo..=hi);
         let centre = tar + (h_close - tar) * u;
@@ -120,7 +149,10 @@ impl HeuristicDefender {
 
 impl Policy for HeuristicDefender {
     fn name(&self) -> &str {
-        "heuristic"
+        match self.config.h_close {
+            HClose::Projection => HEURISTIC,
+            HClose::AsPrinted { .. } => HEURISTIC_AS_PRINTED,
+        }
     }
 
     fn role(&self) -> Role {

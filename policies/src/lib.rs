@@ -27,7 +27,7 @@ pub mod policy;
 pub mod role;
 
 pub use action::{Action, ActionScale, ACTION_V1_LEN, ACTION_VERSION};
-pub use heuristic::{HeuristicConfig, HeuristicDefender};
+pub use heuristic::{HClose, HeuristicConfig, HeuristicDefender, HEURISTIC, HEURISTIC_AS_PRINTED};
 pub use library::{Library, LibraryEntry, LibraryError};
 pub use observation::{Observation, OBSERVATION_V1_LEN, OBSERVATION_VERSION};
 pub use policy::{Policy, PolicyError, Role};

@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use crate::attackers::{HumanMotion, PersonModel, PersonPopulation, Strategy, SyntheticPlayer};
-use crate::heuristic::{HeuristicConfig, HeuristicDefender};
+use crate::heuristic::{HClose, HeuristicConfig, HeuristicDefender, HEURISTIC, HEURISTIC_AS_PRINTED};
 use crate::onnx::{OnnxError, OnnxPolicy};
 use crate::policy::{Policy, Role};
 
@@ -162,7 +162,7 @@ impl Library {
             match e.kind {
                 EntryKind::Builtin => {
                     let known = match e.role {
-                        Role::Defender => e.name == "heuristic",
+                        Role::Defender => e.name == HEURISTIC || e.name == HEURISTIC_AS_PRINTED,
                         Role::Attacker => e.name.parse::<crate::attackers::SyntheticAttacker>().is_ok(),
                     };
                     if !known {
@@ -222,6 +222,10 @@ impl Library {
         }
         match e.kind {
             EntryKind::Builtin => Ok(match role {
+                Role::Defender if name == HEURISTIC_AS_PRINTED => Box::new(HeuristicDefender::new(HeuristicConfig {
+                    h_close: HClose::AsPrinted { bat_length_m: arena.attacker_bat.length_m },
+                    ..HeuristicConfig::default()
+                })),
                 Role::Defender => Box::new(HeuristicDefender::new(HeuristicConfig::default())),
                 Role::Attacker if name == PERSON => Box::new(PersonModel::new(arena, &self.person_population, tick_s)),
                 Role::Attacker => {

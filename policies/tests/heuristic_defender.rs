@@ -2,7 +2,7 @@
 
 use fencing_game::{BatEnds, BatState, Vec3};
 use fencing_policies::geometry::{closest_point_on_segment, seed_printed_ht};
-use fencing_policies::{HeuristicConfig, HeuristicDefender, Observation, Policy};
+use fencing_policies::{HClose, HeuristicConfig, HeuristicDefender, Observation, Policy};
 use statrs::distribution::{Binomial, DiscreteCDF};
 
 fn close(a: Vec3, b: Vec3) -> bool {
@@ -44,6 +44,28 @@ fn the_printed_formula_for_ht_lands_on_the_wrong_part_of_the_bat() {
     // They agree only for a 2 m bat, where L² = 2L.
     let (low2, up2) = (Vec3::new(-1.0, 0.2, 0.0), Vec3::new(1.0, 0.2, 0.0));
     assert!((seed_printed_ht(Vec3::ZERO, low2, up2, 2.0) - closest_point_on_segment(Vec3::ZERO, low2, up2).1).abs() < 1e-6);
+}
+
+#[test]
+fn the_as_printed_heuristic_defends_the_point_the_printed_formula_names() {
+    // No randomness in the distance (the full way to h_close) or the angle, so the desired
+    // centre is h_close itself.
+    let fixed = HeuristicConfig { max_angle_offset_deg: 0.0, distance_fraction_range: (1.0, 1.0), keep_probability: 0.0, ..HeuristicConfig::default() };
+    let printed = HeuristicConfig { h_close: HClose::AsPrinted { bat_length_m: 0.7 }, ..fixed };
+    // The person's grip 0.35 m to one side, its tip 0.35 m to the other, 0.2 m in front.
+    let (grip, tip) = (Vec3::new(0.2, -0.35, 0.0), Vec3::new(0.2, 0.35, 0.0));
+    let obs = observation(BatEnds::new(tip, grip), robot_bat());
+    let mut by_projection = HeuristicDefender::new(fixed);
+    let mut as_printed = HeuristicDefender::new(printed);
+    by_projection.reset(3);
+    as_printed.reset(3);
+    by_projection.act(&obs).unwrap();
+    as_printed.act(&obs).unwrap();
+    assert!(close(by_projection.last_decision().desired_centre, Vec3::new(0.2, 0.0, 0.0)), "{:?}", by_projection.last_decision());
+    // ht = (0.35 · 0.7) / 1.4 = 0.175 of the way from the grip: 0.2275 m short of the middle.
+    let want = grip + (tip - grip) * 0.175;
+    assert!(close(as_printed.last_decision().desired_centre, want), "{:?} vs {want}", as_printed.last_decision());
+    assert_eq!((by_projection.name(), as_printed.name()), ("heuristic", "heuristic-as-printed"));
 }
 
 /// An observation with the person's bat at `person` and the robot's at `robot` (both relative

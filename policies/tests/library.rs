@@ -9,7 +9,7 @@ use fencing_policies::{Library, Role};
 #[test]
 fn the_shipped_library_has_the_heuristic_the_trained_policies_and_every_synthetic_player() {
     let lib = Library::shipped();
-    assert_eq!(lib.names(Role::Defender), ["heuristic", "warm-start", "characterized-1", "characterized-2", "characterized-3"]);
+    assert_eq!(lib.names(Role::Defender), ["heuristic", "heuristic-as-printed", "warm-start", "characterized-1", "characterized-2", "characterized-3"]);
     assert_eq!(
         lib.names(Role::Attacker),
         ["stab", "slash", "feint", "evasive", "idle", "random", "person", "warm-start-attacker", "characterized-1-attacker", "characterized-2-attacker", "characterized-3-attacker"]

@@ -45,13 +45,21 @@ _OBS_HIGH = np.full(OBSERVATION_LEN, np.inf, dtype=np.float32)
 _OBS_LOW[24], _OBS_HIGH[24] = 0.0, 1.0
 
 
+def _observation_space():
+    return spaces.Box(_OBS_LOW, _OBS_HIGH, dtype=np.float32)
+
+
+def _action_space():
+    return spaces.Box(-1.0, 1.0, shape=(ACTION_LEN,), dtype=np.float32)
+
+
 class _GameEnv(gym.Env):
     metadata = {"render_modes": []}
 
     def __init__(self, core):
         self._core = core
-        self.observation_space = spaces.Box(_OBS_LOW, _OBS_HIGH, dtype=np.float32)
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(ACTION_LEN,), dtype=np.float32)
+        self.observation_space = _observation_space()
+        self.action_space = _action_space()
         self._over = True
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -93,3 +101,49 @@ class AttackerEnv(_GameEnv):
     def __init__(self, defender: str = "heuristic"):
         super().__init__(_fencing.AttackerCore(defender))
         self.defender = defender
+
+
+class DefenderVectorEnv(gym.vector.VectorEnv):
+    """``num_envs`` defender games against ``attacker``, stepped together in Rust on every core
+    (the GIL released): one call steps them all. Environment i plays seed ``seed + i`` first and
+    then ``seed + i + num_envs``, ``seed + i + 2·num_envs``, …: a game that ends is reset in the
+    same step (Gymnasium's same-step autoreset), its ``final_obs`` zeros as a single environment's
+    is, and ``infos`` carries the finished games' ``seed``, ``score`` and ``true_score`` with
+    their masks (``_score``…). Per-tick records are not returned here (the single environments
+    have them): this form is for throughput."""
+
+    metadata = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}
+
+    def __init__(self, attacker: str = "person", num_envs: int = 2, threads: int | None = None):
+        self._core = _fencing.DefenderVecCore(attacker, int(num_envs), threads)
+        self.num_envs = int(num_envs)
+        self.attacker = attacker
+        self.single_observation_space = _observation_space()
+        self.single_action_space = _action_space()
+        self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = gym.vector.utils.batch_space(self.single_action_space, self.num_envs)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if seed is None:
+            seed = int(np.random.default_rng().integers(0, 2**62))
+        obs = np.asarray(self._core.reset(int(seed)), dtype=np.float32).reshape(self.num_envs, OBSERVATION_LEN)
+        return obs, {"seed": np.arange(self.num_envs, dtype=np.uint64) + np.uint64(seed)}
+
+    def step(self, actions):
+        a = np.asarray(actions, dtype=np.float32)
+        if a.shape != (self.num_envs, ACTION_LEN):
+            raise ValueError(f"{self.num_envs} environments take actions of shape ({self.num_envs}, {ACTION_LEN}), not {a.shape}")
+        obs, rewards, done, ticks, finished = self._core.step(a.reshape(-1).tolist())
+        obs = np.asarray(obs, dtype=np.float32).reshape(self.num_envs, OBSERVATION_LEN)
+        terminated = np.asarray(done, dtype=bool)
+        infos = {"ticks": np.asarray(ticks, dtype=np.int64), "_ticks": np.ones(self.num_envs, dtype=bool)}
+        if finished:
+            mask = np.zeros(self.num_envs, dtype=bool)
+            seeds = np.zeros(self.num_envs, dtype=np.uint64)
+            scores = np.zeros(self.num_envs, dtype=np.int64)
+            truths = np.zeros(self.num_envs, dtype=np.int64)
+            for i, seed, score, truth in finished:
+                mask[i], seeds[i], scores[i], truths[i] = True, seed, score, truth if truth is not None else 0
+            infos.update({"seed": seeds, "_seed": mask, "score": scores, "_score": mask.copy(), "true_score": truths, "_true_score": mask.copy(),
+                          "final_obs": np.zeros((self.num_envs, OBSERVATION_LEN), dtype=np.float32), "_final_obs": mask.copy()})
+        return obs, np.asarray(rewards, dtype=np.float64), terminated, np.zeros(self.num_envs, dtype=bool), infos

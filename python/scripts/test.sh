@@ -11,4 +11,8 @@ fi
 "$VENV/bin/pip" install -q --disable-pip-version-check -r python/requirements-test.txt
 VIRTUAL_ENV="$(cd "$VENV" && pwd)" PATH="$(cd "$VENV" && pwd)/bin:$PATH" \
   "$VENV/bin/maturin" develop --quiet --manifest-path python/Cargo.toml --locked
-"$VENV/bin/python" -m pytest -q python/tests "$@"
+# The ONNX round trip runs the fencing binary: built as the workspace's tests build it (the same
+# packages selected, so the same features: already fresh after `cargo test --workspace`).
+cargo build --quiet --locked --workspace --bins
+FENCING_BIN="$(cd "${CARGO_TARGET_DIR:-target}" && pwd)/debug/fencing" \
+  "$VENV/bin/python" -m pytest -q python/tests "$@"

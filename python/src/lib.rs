@@ -10,7 +10,7 @@ use std::sync::Mutex;
 
 use fencing_game::{Arena, Rules};
 use fencing_policies::{Library, Observation, Policy, Role, ACTION_V1_LEN, OBSERVATION_V1_LEN};
-use fencing_runtime::env::{AttackerEnv, DefenderEnv, EnvError, EnvStep};
+use fencing_runtime::env::{AttackerEnv, DefenderEnv, DuelEnv, DuelStep, EnvError, EnvStep};
 use fencing_runtime::game_loop::setup::{derive_seed, policies, simulated_game, streams, SimulationSettings, SIMULATION_START_NS};
 use fencing_runtime::game_loop::{play, NullSink, SimulatedClock};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -138,6 +138,171 @@ impl AttackerCore {
     }
 }
 
+/// A duel step for Python: (defender observation, defender decides, attacker observation, the
+/// attacker's reward, terminated, the tick's record as JSON, the summary as JSON once terminated).
+type PyDuelStep = (Vec<f32>, bool, Vec<f32>, f64, bool, String, Option<String>);
+
+fn py_duel_step(s: DuelStep) -> PyResult<PyDuelStep> {
+    let record = serde_json::to_string(&s.record).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let summary = s.summary.map(|x| serde_json::to_string(&x)).transpose().map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    Ok((s.defender_observation.to_vec(), s.defender_decides, s.attacker_observation.to_vec(), s.reward, s.terminated, record, summary))
+}
+
+/// Both sides together, one tick a step (`DuelEnv` in Rust; the attacker one tick late).
+#[pyclass(module = "fencing._fencing")]
+struct DuelCore {
+    env: Mutex<DuelEnv>,
+}
+
+#[pymethods]
+impl DuelCore {
+    #[new]
+    fn new() -> Self {
+        Self { env: Mutex::new(DuelEnv::new(settings())) }
+    }
+
+    /// The game with `seed` observed at tick 0: (defender observation, it decides, attacker
+    /// observation).
+    fn reset(&self, py: Python<'_>, seed: u64) -> PyResult<(Vec<f32>, bool, Vec<f32>)> {
+        let mut guard = lock(&self.env)?;
+        let env = &mut *guard;
+        let (d, decides, a) = py.detach(|| env.reset(seed)).map_err(env_err)?;
+        Ok((d.to_vec(), decides, a.to_vec()))
+    }
+
+    /// Play the tick with both actions.
+    fn step(&self, py: Python<'_>, defender: Vec<f32>, attacker: Vec<f32>) -> PyResult<PyDuelStep> {
+        let (d, a) = (action_of(&defender)?, action_of(&attacker)?);
+        let mut guard = lock(&self.env)?;
+        let env = &mut *guard;
+        let s = py.detach(|| env.step(d, a)).map_err(env_err)?;
+        py_duel_step(s)
+    }
+}
+
+/// N defender environments against one attacker, stepped together in Rust on every core (the
+/// vectorised form). Each game that ends is reset at once with the next seed of its own
+/// sequence (environment i plays seeds base + i, base + i + N, …), its last observation
+/// replaced by the new game's first, as Gymnasium's vector environments do ("next step" autoreset
+/// is not used: the caller never steps a finished game).
+#[pyclass(module = "fencing._fencing")]
+struct DefenderVecCore {
+    envs: Mutex<Vec<(DefenderEnv, u64)>>,
+    threads: usize,
+}
+
+/// One vector step for Python: (observations N×25 flat, rewards, terminated, ticks, the
+/// finished games' (index, seed, score, true score or None)).
+type PyVecStep = (Vec<f32>, Vec<f64>, Vec<bool>, Vec<u32>, Vec<(usize, u64, i64, Option<i64>)>);
+
+#[pymethods]
+impl DefenderVecCore {
+    /// `n` environments against `attacker`, on `threads` threads (default: the machine's cores).
+    #[new]
+    #[pyo3(signature = (attacker, n, threads = None))]
+    fn new(attacker: &str, n: usize, threads: Option<usize>) -> PyResult<Self> {
+        if n == 0 {
+            return Err(PyValueError::new_err("a vector of environments needs at least one"));
+        }
+        let envs = (0..n).map(|_| DefenderEnv::new(settings(), attacker).map(|e| (e, 0))).collect::<Result<Vec<_>, _>>().map_err(env_err)?;
+        let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |p| p.get())).clamp(1, n);
+        Ok(Self { envs: Mutex::new(envs), threads })
+    }
+
+    /// Reset every environment: environment i plays seed `seed + i` first. Observations N×25.
+    fn reset(&self, py: Python<'_>, seed: u64) -> PyResult<Vec<f32>> {
+        let mut guard = lock(&self.envs)?;
+        let envs = &mut *guard;
+        let threads = self.threads;
+        let out = py.detach(|| -> Result<Vec<f32>, EnvError> {
+            let n = envs.len();
+            for (i, (_, s)) in envs.iter_mut().enumerate() {
+                *s = seed.wrapping_add(i as u64);
+            }
+            let chunk = n.div_ceil(threads);
+            let mut obs = vec![0.0f32; n * OBSERVATION_V1_LEN];
+            std::thread::scope(|scope| {
+                let handles: Vec<_> = envs
+                    .chunks_mut(chunk)
+                    .zip(obs.chunks_mut(chunk * OBSERVATION_V1_LEN))
+                    .map(|(envs, obs)| {
+                        scope.spawn(move || -> Result<(), EnvError> {
+                            for ((env, s), o) in envs.iter_mut().zip(obs.chunks_mut(OBSERVATION_V1_LEN)) {
+                                o.copy_from_slice(&env.reset(*s)?);
+                            }
+                            Ok(())
+                        })
+                    })
+                    .collect();
+                handles.into_iter().try_for_each(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            })?;
+            Ok(obs)
+        });
+        out.map_err(env_err)
+    }
+
+    /// Step every environment with its action (N×6 flat).
+    fn step(&self, py: Python<'_>, actions: Vec<f32>) -> PyResult<PyVecStep> {
+        let mut guard = lock(&self.envs)?;
+        let envs = &mut *guard;
+        let n = envs.len();
+        if actions.len() != n * ACTION_V1_LEN {
+            return Err(PyValueError::new_err(format!("{n} environments take {} action values ({n} × {ACTION_V1_LEN}), not {}", n * ACTION_V1_LEN, actions.len())));
+        }
+        let threads = self.threads;
+        let out = py.detach(|| -> Result<PyVecStep, EnvError> {
+            let chunk = n.div_ceil(threads);
+            let mut obs = vec![0.0f32; n * OBSERVATION_V1_LEN];
+            let mut rewards = vec![0.0f64; n];
+            let mut done = vec![false; n];
+            let mut ticks = vec![0u32; n];
+            let finished = std::thread::scope(|scope| -> Result<Vec<(usize, u64, i64, Option<i64>)>, EnvError> {
+                let handles: Vec<_> = envs
+                    .chunks_mut(chunk)
+                    .zip(actions.chunks(chunk * ACTION_V1_LEN))
+                    .zip(obs.chunks_mut(chunk * OBSERVATION_V1_LEN))
+                    .zip(rewards.chunks_mut(chunk).zip(done.chunks_mut(chunk)).zip(ticks.chunks_mut(chunk)))
+                    .enumerate()
+                    .map(|(c, (((envs, actions), obs), ((rewards, done), ticks)))| {
+                        scope.spawn(move || -> Result<Vec<(usize, u64, i64, Option<i64>)>, EnvError> {
+                            let mut finished = Vec::new();
+                            for (j, (env, seed)) in envs.iter_mut().enumerate() {
+                                let mut a = [0.0f32; ACTION_V1_LEN];
+                                a.copy_from_slice(&actions[j * ACTION_V1_LEN..(j + 1) * ACTION_V1_LEN]);
+                                let step = env.step(a)?;
+                                rewards[j] = step.reward;
+                                done[j] = step.terminated;
+                                ticks[j] = step.ticks;
+                                let o = &mut obs[j * OBSERVATION_V1_LEN..(j + 1) * OBSERVATION_V1_LEN];
+                                if let Some(summary) = step.summary {
+                                    finished.push((c * chunk + j, *seed, summary.score.total, summary.true_score.map(|t| t.total)));
+                                    *seed = seed.wrapping_add(n as u64);
+                                    o.copy_from_slice(&env.reset(*seed)?);
+                                } else {
+                                    o.copy_from_slice(&step.observation);
+                                }
+                            }
+                            Ok(finished)
+                        })
+                    })
+                    .collect();
+                let mut all = Vec::new();
+                for h in handles {
+                    all.extend(h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))?);
+                }
+                Ok(all)
+            })?;
+            Ok((obs, rewards, done, ticks, finished))
+        });
+        out.map_err(env_err)
+    }
+
+    /// How many environments.
+    fn __len__(&self) -> PyResult<usize> {
+        Ok(lock(&self.envs)?.len())
+    }
+}
+
 /// A policy of the shipped library, seeded as a game with `seed` seeds it (for tests and for
 /// playing the library's policies against a Python one).
 #[pyclass(module = "fencing._fencing")]
@@ -148,16 +313,22 @@ struct LibraryPolicy {
 
 #[pymethods]
 impl LibraryPolicy {
-    /// `role` is "defender" or "attacker".
+    /// `role` is "defender" or "attacker"; `library` a library folder (a `manifest.toml`, as
+    /// `fencing.onnx.write_library` writes one) instead of the shipped library.
     #[new]
-    fn new(name: &str, role: &str) -> PyResult<Self> {
+    #[pyo3(signature = (name, role, library = None))]
+    fn new(name: &str, role: &str, library: Option<std::path::PathBuf>) -> PyResult<Self> {
         let role = match role {
             "defender" => Role::Defender,
             "attacker" => Role::Attacker,
             other => return Err(PyValueError::new_err(format!("role `{other}`: expected `defender` or `attacker`"))),
         };
         let s = settings();
-        let policy = Library::shipped().instantiate(name, role, &s.arena, s.rules.tick_s as f32).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let library = match library {
+            Some(dir) => Library::load(&dir).map_err(|e| PyValueError::new_err(e.to_string()))?,
+            None => Library::shipped(),
+        };
+        let policy = library.instantiate(name, role, &s.arena, s.rules.tick_s as f32).map_err(|e| PyValueError::new_err(e.to_string()))?;
         Ok(Self { policy: Mutex::new(policy), role })
     }
 
@@ -202,6 +373,8 @@ fn _fencing(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<DefenderCore>()?;
     m.add_class::<AttackerCore>()?;
     m.add_class::<LibraryPolicy>()?;
+    m.add_class::<DuelCore>()?;
+    m.add_class::<DefenderVecCore>()?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add("OBSERVATION_LEN", OBSERVATION_V1_LEN)?;
     m.add("ACTION_LEN", ACTION_V1_LEN)?;

@@ -300,3 +300,112 @@ impl AttackerEnv {
         Some(game.summary())
     }
 }
+
+/// One step of both sides ([`DuelEnv`]).
+#[derive(Debug, Clone)]
+pub struct DuelStep {
+    /// The defender's next observation v1 (zeros when it has no decision: see `defender_decides`).
+    pub defender_observation: [f32; OBSERVATION_V1_LEN],
+    /// Whether the defender decides at the next tick (no track: the arm holds, and the next
+    /// step's defender action is not used, as the loop asks no policy then).
+    pub defender_decides: bool,
+    /// The attacker's next observation v1: its own bat and the robot's at this tick's end.
+    pub attacker_observation: [f32; OBSERVATION_V1_LEN],
+    /// The attacker's reward, the official score's change over the tick (the defender's is
+    /// minus this).
+    pub reward: f64,
+    /// The round is over (or the game was aborted by the pacing policy).
+    pub terminated: bool,
+    /// The tick's record.
+    pub record: TickRecord,
+    /// The summary, once terminated.
+    pub summary: Option<GameSummary>,
+}
+
+/// Both sides of a simulated game stepped from outside together, one tick per step: the core of
+/// the PettingZoo parallel environment.
+///
+/// The loop is not simultaneous (see the module's note): in tick t the defender decides on the
+/// read at its start, then the robot moves, then the person decides its move for tick t + 1 on
+/// what it sees at the end of tick t. Both cannot be asked at once without one of them deciding
+/// on older information, so here the attacker does: the attacker's action given to
+/// [`DuelEnv::step`] for tick t is its answer to the observation the previous step returned (the
+/// end of tick t − 1), and it moves the bat for tick t + 1, one tick (10 ms) later than the loop
+/// would — a tenth or less of a person's reaction time. The defender's side is exactly the
+/// loop's. [`DefenderEnv`] and [`AttackerEnv`] are the exact forms, one side each.
+pub struct DuelEnv {
+    settings: SimulationSettings,
+    game: Option<Game>,
+    tick_ns: u64,
+    /// The tick to play next (observed, waiting for `step`).
+    k: u64,
+    score: i64,
+    defender_decides: bool,
+    ended: &'static str,
+}
+
+// SAFETY: as for `DefenderEnv` and `AttackerEnv` above: its game is built by `simulated_game`
+// alone, whose person is always simulated.
+unsafe impl Send for DuelEnv {}
+
+impl std::fmt::Debug for DuelEnv {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("DuelEnv").field("tick", &self.k).finish_non_exhaustive()
+    }
+}
+
+impl DuelEnv {
+    /// An environment of both sides.
+    pub fn new(settings: SimulationSettings) -> Self {
+        let tick_ns = (settings.rules.tick_s * 1e9).round() as u64;
+        Self { settings, game: None, tick_ns, k: 0, score: 0, defender_decides: false, ended: "was never started" }
+    }
+
+    /// A new game with `seed` (the tracker noise and the arm as `fencing simulate --seed` has
+    /// them), observed at tick 0: (the defender's observation, whether it decides, the
+    /// attacker's observation: its bat at the synthetic players' guard and the robot's at rest).
+    pub fn reset(&mut self, seed: u64) -> Result<([f32; OBSERVATION_V1_LEN], bool, [f32; OBSERVATION_V1_LEN]), EnvError> {
+        let game = simulated_game(&self.settings, Box::new(OutsideDefender), Box::new(OutsideAttacker), seed)?.with_outside_attacker();
+        self.game = Some(game);
+        self.k = 0;
+        self.score = 0;
+        let game = self.game.as_mut().ok_or(EnvError::NoGame("was never started"))?;
+        let defender = game.observe(SIMULATION_START_NS);
+        self.defender_decides = defender.is_some();
+        let attacker = game.attacker_view(0.0).map_or([0.0; OBSERVATION_V1_LEN], |o| o.values);
+        Ok((defender.map_or([0.0; OBSERVATION_V1_LEN], |o| o.values), self.defender_decides, attacker))
+    }
+
+    /// Play the observed tick with the defender's `defender` action (unused if it has no
+    /// decision) and move the person's bat for the tick after it by `attacker`, then observe the
+    /// next tick. Actions are taken as the runtime takes a policy's (clipped; a non-finite one
+    /// holds the arm or the bat).
+    pub fn step(&mut self, defender: [f32; ACTION_DIM], attacker: [f32; ACTION_DIM]) -> Result<DuelStep, EnvError> {
+        let game = self.game.as_mut().ok_or(EnvError::NoGame(self.ended))?;
+        let record = game.advance(self.defender_decides.then_some(defender), 0, self.tick_ns).ok_or(EnvError::NoGame(self.ended))?;
+        self.k += 1;
+        let reward = (record.frame.score - self.score) as f64;
+        self.score = record.frame.score;
+        // What the person sees at this tick's end, then its move (decided a tick earlier).
+        let attacker_observation = game.attacker_observation().map_or([0.0; OBSERVATION_V1_LEN], |o| o.values);
+        game.attack(Action { values: attacker });
+        if game.is_over() {
+            let summary = game.summary();
+            self.game = None;
+            self.ended = "has ended";
+            self.defender_decides = false;
+            return Ok(DuelStep { defender_observation: [0.0; OBSERVATION_V1_LEN], defender_decides: false, attacker_observation, reward, terminated: true, record, summary: Some(summary) });
+        }
+        let defender = game.observe(SIMULATION_START_NS + self.k * self.tick_ns);
+        self.defender_decides = defender.is_some();
+        Ok(DuelStep {
+            defender_observation: defender.map_or([0.0; OBSERVATION_V1_LEN], |o| o.values),
+            defender_decides: self.defender_decides,
+            attacker_observation,
+            reward,
+            terminated: false,
+            record,
+            summary: None,
+        })
+    }
+}

@@ -8,7 +8,7 @@ use fencing_game::{Arena, Rules};
 use fencing_policies::{Library, Observation, Role};
 use fencing_game::BatEnds;
 use fencing_policies::{Action, Policy, PolicyError};
-use fencing_runtime::env::{AttackerEnv, DefenderEnv, EnvError};
+use fencing_runtime::env::{AttackerEnv, DefenderEnv, DuelEnv, EnvError};
 use fencing_runtime::game_loop::setup::{derive_seed, policies, simulated_game, streams, SimulationSettings, SIMULATION_START_NS};
 use fencing_runtime::game_loop::{play, BufferSink, SimulatedClock, TickRecord};
 
@@ -170,4 +170,100 @@ fn the_attackers_side_stepped_with_a_policys_own_actions_is_the_simulated_game_t
     let step = env.step([f32::NAN; 6]).unwrap();
     let after = step.record.true_attacker.unwrap().ends;
     assert_eq!((before.tip, before.grip), (after.tip, after.grip), "the bat held");
+}
+
+/// An attacker one tick late, as [`DuelEnv`]'s is: at each tick it answers the observation of
+/// the tick before (holding still at the first), having heard what it would have heard by then.
+/// No kinematic start, as a trained network has none.
+struct OneTickLate {
+    inner: Box<dyn Policy>,
+    seen: Option<Observation>,
+    heard: Option<fencing_game::TickEvents>,
+}
+
+impl Policy for OneTickLate {
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+    fn role(&self) -> Role {
+        Role::Attacker
+    }
+    fn reset(&mut self, seed: u64) {
+        self.inner.reset(seed);
+        self.seen = None;
+        self.heard = None;
+    }
+    fn act(&mut self, observation: &Observation) -> Result<Action, PolicyError> {
+        let action = match self.seen.replace(*observation) {
+            Some(previous) => self.inner.act(&previous),
+            None => Ok(Action { values: [0.0; 6] }),
+        };
+        if let Some(events) = self.heard.take() {
+            self.inner.hear(&events);
+        }
+        action
+    }
+    fn start_bat(&self) -> Option<BatEnds> {
+        None
+    }
+    fn hear(&mut self, events: &fencing_game::TickEvents) {
+        self.heard = Some(*events);
+    }
+}
+
+#[test]
+fn both_sides_stepped_together_are_the_loop_with_the_attacker_one_tick_late() {
+    let s = settings();
+    let library = Library::shipped();
+    let tick_s = s.rules.tick_s as f32;
+    for (attacker, seed) in [("stab", 1u64), ("person", 7)] {
+        let d = library.instantiate("heuristic", Role::Defender, &s.arena, tick_s).unwrap();
+        let a = library.instantiate(attacker, Role::Attacker, &s.arena, tick_s).unwrap();
+        let late = OneTickLate { inner: a, seen: None, heard: None };
+        let mut game = simulated_game(&s, d, Box::new(late), seed).unwrap();
+        let mut sink = BufferSink::with_capacity(s.rules.round_ticks as usize * 4);
+        let mut clock = SimulatedClock::starting_at(SIMULATION_START_NS);
+        let summary = play(&mut game, &mut clock, &mut sink);
+
+        let mut env = DuelEnv::new(s);
+        let mut heuristic = library.instantiate("heuristic", Role::Defender, &s.arena, tick_s).unwrap();
+        heuristic.reset(derive_seed(seed, streams::DEFENDER));
+        let mut person = library.instantiate(attacker, Role::Attacker, &s.arena, tick_s).unwrap();
+        person.reset(derive_seed(seed, streams::ATTACKER));
+        let (mut defender_obs, mut decides, _) = env.reset(seed).unwrap();
+        let mut attacker_obs: Option<[f32; 25]> = None;
+        let (mut reward, mut ticks, mut decisions) = (0.0, 0usize, 0usize);
+        let end = loop {
+            let d_action = if decides {
+                decisions += 1;
+                heuristic.act(&Observation { values: defender_obs }).unwrap().values
+            } else {
+                [f32::NAN; 6] // not used: the arm holds, as the loop asks no policy then
+            };
+            let a_action = match attacker_obs {
+                Some(o) => person.act(&Observation { values: o }).map_or([f32::NAN; 6], |a| a.values),
+                None => [0.0; 6],
+            };
+            let step = env.step(d_action, a_action).unwrap();
+            let k = step.record.loop_tick as usize;
+            assert_eq!(k, ticks, "{attacker}: one tick a step");
+            assert_eq!(comparable(&step.record), comparable(&sink.records[k]), "{attacker} seed {seed}: tick {k}");
+            if !step.record.paused {
+                person.hear(&step.record.frame.events);
+            }
+            reward += step.reward;
+            ticks += 1;
+            (defender_obs, decides, attacker_obs) = (step.defender_observation, step.defender_decides, Some(step.attacker_observation));
+            if step.terminated {
+                break step.summary.expect("a terminated step has the summary");
+            }
+        };
+        assert_eq!(ticks, sink.records.len(), "{attacker}: every tick played");
+        assert!(decisions > ticks / 2, "{attacker}: {decisions} decisions of {ticks} ticks");
+        assert_eq!((end.defender.as_str(), end.attacker.as_str()), ("outside", "outside"));
+        assert_eq!(fencing_runtime::game_loop::GameSummary { defender: summary.defender.clone(), attacker: summary.attacker.clone(), ..end }, summary, "{attacker} seed {seed}");
+        assert_eq!(reward, summary.score.total as f64, "{attacker}: the attacker's rewards are the score");
+        println!("both sides, {attacker} seed {seed}: {ticks} ticks, {decisions} decisions, score {}", summary.score.total);
+        assert!(matches!(env.step([0.0; 6], [0.0; 6]), Err(EnvError::NoGame(_))));
+    }
 }

@@ -27,6 +27,14 @@ pub struct Args {
     /// The arm's speed scale in the studies (1 = full speed, as the seed's studies played).
     #[arg(long, default_value_t = 1.0)]
     speed_scale: f64,
+    /// The defender the studies are played against (fitted against, and its held-out twin):
+    /// `heuristic` (the seed's words), or `heuristic-as-printed` (the seed's printed formula).
+    #[arg(long, default_value = "heuristic")]
+    defender: String,
+    /// Persons per study (default: the preset's, 10 as in study two). More persons make the
+    /// held-out figures less noisy (a study of 10 × 10 is what the seed had).
+    #[arg(long)]
+    persons: Option<u32>,
     /// Start from this population file (default: the shipped population).
     #[arg(long)]
     start: Option<PathBuf>,
@@ -49,6 +57,10 @@ pub fn run(args: Args) -> Result<(), String> {
         config.generations = g;
     }
     config.speed_scale = args.speed_scale;
+    config.defender = args.defender.clone();
+    if let Some(n) = args.persons {
+        config.persons = n;
+    }
     let arena = config::load_arena(None).map_err(|e| e.to_string())?;
     let rules = config::load_rules(None).map_err(|e| e.to_string())?;
     let settings = SimulationSettings::new(arena, rules);
@@ -73,9 +85,10 @@ pub fn run(args: Args) -> Result<(), String> {
     std::fs::write(&report_path, json.clone() + "\n").map_err(|e| format!("{}: {e}", report_path.display()))?;
     let toml_path = args.out.join("person-population.toml");
     let header = format!(
-        "# The person model's population, fitted by `fencing calibrate-person --seed {} --preset {}` to the\n# seed's study two against the heuristic (calibration.json beside it has the figures).\n# Held out ({} persons x {} games, seed {}): {}\n",
+        "# The person model's population, fitted by `fencing calibrate-person --seed {} --preset {} --defender {}` to the\n# seed's study two against the heuristic (calibration.json beside it has the figures).\n# Held out ({} persons x {} games, seed {}): {}\n",
         config.seed,
         args.preset,
+        config.defender,
         config.persons,
         config.games,
         config.validation_seed,

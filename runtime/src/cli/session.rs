@@ -16,6 +16,10 @@ pub struct Args {
     /// The protocol TOML (default: the shipped demo protocol, built from the library's policies).
     #[arg(long)]
     protocol: Option<PathBuf>,
+    /// A policy library folder (default: the shipped library): the protocol's policies are
+    /// names in it (a policy trained in Python: `fencing.onnx.write_library`).
+    #[arg(long)]
+    library: Option<PathBuf>,
     /// The participant's pseudonymous id.
     #[arg(long, default_value = "P001")]
     participant: String,
@@ -60,12 +64,12 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<(), String> {
-    let Args { protocol, participant, synthetic, db, seed, web, tracker_service, audio, heart_rate_service, arm_params, rrd_dir, viewer, json } = args;
+    let Args { protocol, library, participant, synthetic, db, seed, web, tracker_service, audio, heart_rate_service, arm_params, rrd_dir, viewer, json } = args;
     let viewer = viewer.as_deref().map(fencing_runtime::viewer::Viewer::connect).transpose()?.map(std::sync::Arc::new);
     if let Some(dir) = &rrd_dir {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
     }
-    let library = fencing_policies::Library::shipped();
+    let library = super::library(library)?;
     let known = library.names(fencing_policies::Role::Defender);
     let protocol = match protocol {
         Some(path) => Protocol::load(&path, &known).map_err(|e| e.to_string())?,
@@ -75,7 +79,7 @@ pub fn run(args: Args) -> Result<(), String> {
     let web = web.unwrap_or_else(|| if synthetic { ([127, 0, 0, 1], 0).into() } else { ([127, 0, 0, 1], 8080).into() });
     let arm_params = arm_params.as_deref().map(fencing_runtime::sysid::ArmParams::load).transpose()?;
     let recording = fencing_runtime::session::player::GameRecording { dir: rrd_dir, viewer: viewer.clone() };
-    let request = SessionRequest { protocol, participant, synthetic, db, seed, web, tracker_service, audio, heart_rate_service, arm_params, recording };
+    let request = SessionRequest { protocol, library, participant, synthetic, db, seed, web, tracker_service, audio, heart_rate_service, arm_params, recording };
     let report = fencing_runtime::session::run(&request);
     drop(request);
     super::close_viewer(viewer);

@@ -279,6 +279,13 @@ impl<H: ArmHardware> Game<H> {
         self.pending_attack.map(|(o, _)| o)
     }
 
+    /// The attacker's observation of the game as it stands (its own bat, the robot's as last
+    /// measured) at `elapsed_fraction` of the round: for a caller that asks before any tick has
+    /// been played (none for a tracked person).
+    pub fn attacker_view(&self, elapsed_fraction: f32) -> Option<Observation> {
+        self.person.attacker_observation(&self.robot, elapsed_fraction)
+    }
+
     /// Move the synthetic person's bat by `action` (action v1, attacker scale) for the next
     /// tick, as the emit phase moves it by its attacker policy's; false if no move is pending.
     pub fn attack(&mut self, action: Action) -> bool {

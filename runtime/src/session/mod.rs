@@ -32,6 +32,8 @@ use crate::session::player::{SimulatedGamePlayer, TrackedGamePlayer};
 pub struct SessionRequest {
     /// The protocol.
     pub protocol: Protocol,
+    /// The policy library its policies are named in.
+    pub library: Library,
     /// The participant.
     pub participant: ParticipantId,
     /// Testing mode.
@@ -64,7 +66,7 @@ pub fn run(request: &SessionRequest) -> Result<SessionReport, String> {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
     }
     let mut store = Store::open(&request.db).map_err(|e| e.to_string())?;
-    let library = Library::shipped();
+    let library = request.library.clone();
     let mut settings = SimulationSettings::new(fencing_game::Arena::default(), fencing_game::Rules::default());
     settings.arm = request.arm_params;
     let protocol = &request.protocol;
