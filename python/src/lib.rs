@@ -183,17 +183,21 @@ impl DuelCore {
 /// N defender environments against one attacker, stepped together in Rust on every core (the
 /// vectorised form). Each game that ends is reset at once with the next seed of its own
 /// sequence (environment i plays seeds base + i, base + i + N, …), its last observation
-/// replaced by the new game's first, as Gymnasium's vector environments do ("next step" autoreset
-/// is not used: the caller never steps a finished game).
+/// replaced by the new game's first, as Gymnasium's same-step autoreset has it. The games run on
+/// a pool of its own (rayon: threads kept between calls, one environment a task), so a step
+/// costs no thread start.
 #[pyclass(module = "fencing._fencing")]
 struct DefenderVecCore {
     envs: Mutex<Vec<(DefenderEnv, u64)>>,
-    threads: usize,
+    pool: rayon::ThreadPool,
 }
 
+/// A finished game: (environment index, seed, official score, true score).
+type Finished = (usize, u64, i64, Option<i64>);
+
 /// One vector step for Python: (observations N×25 flat, rewards, terminated, ticks, the
-/// finished games' (index, seed, score, true score or None)).
-type PyVecStep = (Vec<f32>, Vec<f64>, Vec<bool>, Vec<u32>, Vec<(usize, u64, i64, Option<i64>)>);
+/// finished games).
+type PyVecStep = (Vec<f32>, Vec<f64>, Vec<bool>, Vec<u32>, Vec<Finished>);
 
 #[pymethods]
 impl DefenderVecCore {
@@ -206,35 +210,28 @@ impl DefenderVecCore {
         }
         let envs = (0..n).map(|_| DefenderEnv::new(settings(), attacker).map(|e| (e, 0))).collect::<Result<Vec<_>, _>>().map_err(env_err)?;
         let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |p| p.get())).clamp(1, n);
-        Ok(Self { envs: Mutex::new(envs), threads })
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .thread_name(|i| format!("fencing-vec-{i}"))
+            .build()
+            .map_err(|e| PyRuntimeError::new_err(format!("cannot start the environments' threads: {e}")))?;
+        Ok(Self { envs: Mutex::new(envs), pool })
     }
 
     /// Reset every environment: environment i plays seed `seed + i` first. Observations N×25.
     fn reset(&self, py: Python<'_>, seed: u64) -> PyResult<Vec<f32>> {
+        use rayon::prelude::*;
         let mut guard = lock(&self.envs)?;
         let envs = &mut *guard;
-        let threads = self.threads;
+        let pool = &self.pool;
         let out = py.detach(|| -> Result<Vec<f32>, EnvError> {
-            let n = envs.len();
-            for (i, (_, s)) in envs.iter_mut().enumerate() {
-                *s = seed.wrapping_add(i as u64);
-            }
-            let chunk = n.div_ceil(threads);
-            let mut obs = vec![0.0f32; n * OBSERVATION_V1_LEN];
-            std::thread::scope(|scope| {
-                let handles: Vec<_> = envs
-                    .chunks_mut(chunk)
-                    .zip(obs.chunks_mut(chunk * OBSERVATION_V1_LEN))
-                    .map(|(envs, obs)| {
-                        scope.spawn(move || -> Result<(), EnvError> {
-                            for ((env, s), o) in envs.iter_mut().zip(obs.chunks_mut(OBSERVATION_V1_LEN)) {
-                                o.copy_from_slice(&env.reset(*s)?);
-                            }
-                            Ok(())
-                        })
-                    })
-                    .collect();
-                handles.into_iter().try_for_each(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            let mut obs = vec![0.0f32; envs.len() * OBSERVATION_V1_LEN];
+            pool.install(|| {
+                envs.par_iter_mut().zip(obs.par_chunks_mut(OBSERVATION_V1_LEN)).enumerate().try_for_each(|(i, ((env, s), o))| {
+                    *s = seed.wrapping_add(i as u64);
+                    o.copy_from_slice(&env.reset(*s)?);
+                    Ok::<(), EnvError>(())
+                })
             })?;
             Ok(obs)
         });
@@ -243,56 +240,48 @@ impl DefenderVecCore {
 
     /// Step every environment with its action (N×6 flat).
     fn step(&self, py: Python<'_>, actions: Vec<f32>) -> PyResult<PyVecStep> {
+        use rayon::prelude::*;
         let mut guard = lock(&self.envs)?;
         let envs = &mut *guard;
         let n = envs.len();
         if actions.len() != n * ACTION_V1_LEN {
             return Err(PyValueError::new_err(format!("{n} environments take {} action values ({n} × {ACTION_V1_LEN}), not {}", n * ACTION_V1_LEN, actions.len())));
         }
-        let threads = self.threads;
+        let pool = &self.pool;
         let out = py.detach(|| -> Result<PyVecStep, EnvError> {
-            let chunk = n.div_ceil(threads);
             let mut obs = vec![0.0f32; n * OBSERVATION_V1_LEN];
             let mut rewards = vec![0.0f64; n];
             let mut done = vec![false; n];
             let mut ticks = vec![0u32; n];
-            let finished = std::thread::scope(|scope| -> Result<Vec<(usize, u64, i64, Option<i64>)>, EnvError> {
-                let handles: Vec<_> = envs
-                    .chunks_mut(chunk)
-                    .zip(actions.chunks(chunk * ACTION_V1_LEN))
-                    .zip(obs.chunks_mut(chunk * OBSERVATION_V1_LEN))
-                    .zip(rewards.chunks_mut(chunk).zip(done.chunks_mut(chunk)).zip(ticks.chunks_mut(chunk)))
+            let finished: Vec<Option<Finished>> = pool.install(|| {
+                envs.par_iter_mut()
+                    .zip(actions.par_chunks(ACTION_V1_LEN))
+                    .zip(obs.par_chunks_mut(OBSERVATION_V1_LEN))
+                    .zip(rewards.par_iter_mut().zip(done.par_iter_mut()).zip(ticks.par_iter_mut()))
                     .enumerate()
-                    .map(|(c, (((envs, actions), obs), ((rewards, done), ticks)))| {
-                        scope.spawn(move || -> Result<Vec<(usize, u64, i64, Option<i64>)>, EnvError> {
-                            let mut finished = Vec::new();
-                            for (j, (env, seed)) in envs.iter_mut().enumerate() {
-                                let mut a = [0.0f32; ACTION_V1_LEN];
-                                a.copy_from_slice(&actions[j * ACTION_V1_LEN..(j + 1) * ACTION_V1_LEN]);
-                                let step = env.step(a)?;
-                                rewards[j] = step.reward;
-                                done[j] = step.terminated;
-                                ticks[j] = step.ticks;
-                                let o = &mut obs[j * OBSERVATION_V1_LEN..(j + 1) * OBSERVATION_V1_LEN];
-                                if let Some(summary) = step.summary {
-                                    finished.push((c * chunk + j, *seed, summary.score.total, summary.true_score.map(|t| t.total)));
-                                    *seed = seed.wrapping_add(n as u64);
-                                    o.copy_from_slice(&env.reset(*seed)?);
-                                } else {
-                                    o.copy_from_slice(&step.observation);
-                                }
+                    .map(|(i, (((( env, seed), a), o), ((reward, done), ticks)))| -> Result<Option<Finished>, EnvError> {
+                        let mut action = [0.0f32; ACTION_V1_LEN];
+                        action.copy_from_slice(a);
+                        let step = env.step(action)?;
+                        *reward = step.reward;
+                        *done = step.terminated;
+                        *ticks = step.ticks;
+                        match step.summary {
+                            Some(summary) => {
+                                let end = (i, *seed, summary.score.total, summary.true_score.map(|t| t.total));
+                                *seed = seed.wrapping_add(n as u64);
+                                o.copy_from_slice(&env.reset(*seed)?);
+                                Ok(Some(end))
                             }
-                            Ok(finished)
-                        })
+                            None => {
+                                o.copy_from_slice(&step.observation);
+                                Ok(None)
+                            }
+                        }
                     })
-                    .collect();
-                let mut all = Vec::new();
-                for h in handles {
-                    all.extend(h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))?);
-                }
-                Ok(all)
+                    .collect::<Result<Vec<_>, _>>()
             })?;
-            Ok((obs, rewards, done, ticks, finished))
+            Ok((obs, rewards, done, ticks, finished.into_iter().flatten().collect()))
         });
         out.map_err(env_err)
     }
