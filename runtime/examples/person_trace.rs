@@ -17,13 +17,14 @@ use std::io::Write;
 use std::sync::{Arc, Mutex};
 
 use fencing_game::{Arena, BatEnds, Rules, TickEvents, Vec3};
+use fencing_policies::attackers::person::OpeningSeen;
 use fencing_policies::attackers::{PersonModel, PersonPopulation};
 use fencing_policies::{Action, Library, Observation, Policy, PolicyError, Role};
 use fencing_runtime::game_loop::setup::{policies, simulated_game, SimulationSettings, SIMULATION_START_NS};
 use fencing_runtime::game_loop::{play, BufferSink, SimulatedClock};
 use fencing_runtime::simulate::game_seed;
 
-type Log = Arc<Mutex<Vec<(&'static str, &'static str, Vec3)>>>;
+type Log = Arc<Mutex<Vec<(&'static str, &'static str, Vec3, OpeningSeen)>>>;
 
 /// The person model, noting its phase, tactic and planned goal after every act.
 struct Traced {
@@ -44,7 +45,7 @@ impl Policy for Traced {
     fn act(&mut self, o: &Observation) -> Result<Action, PolicyError> {
         let a = self.inner.act(o);
         if let Ok(mut log) = self.log.lock() {
-            log.push((self.inner.phase_name(), self.inner.tactic().name(), self.inner.planned_goal().0));
+            log.push((self.inner.phase_name(), self.inner.tactic().name(), self.inner.planned_goal().0, self.inner.last_opening()));
         }
         a
     }
@@ -76,7 +77,7 @@ fn main() -> Result<(), String> {
     let file = std::fs::File::create(out_path).map_err(|e| format!("{out_path}: {e}"))?;
     let mut out = std::io::BufWriter::new(file);
     let io = |e: std::io::Error| format!("{out_path}: {e}");
-    writeln!(out, "person,game,tick,atx,aty,atz,agx,agy,agz,dtx,dty,dtz,dgx,dgy,dgz,a_in,d_in,touch,delta,tin,ttouch,phase,tactic,gx,gy,gz").map_err(io)?;
+    writeln!(out, "person,game,tick,atx,aty,atz,agx,agy,agz,dtx,dty,dtz,dgx,dgy,dgz,a_in,d_in,touch,delta,tin,ttouch,phase,tactic,gx,gy,gz,op_at,op_clear,op_clear_need,op_margin,op_margin_need,op_open,op_impatient").map_err(io)?;
     for p in 0..persons {
         let (mut defender, _) = policies(&library, &settings, &defender_name, "person").map_err(|e| e.to_string())?;
         let log: Log = Arc::new(Mutex::new(Vec::new()));
@@ -94,17 +95,18 @@ fn main() -> Result<(), String> {
                 if r.paused {
                     continue;
                 }
-                let (phase, tactic, goal) = acts.get(k).copied().unwrap_or(("none", "none", Vec3::NAN));
+                let (phase, tactic, goal, op) = acts.get(k).copied().unwrap_or(("none", "none", Vec3::NAN, OpeningSeen::default()));
                 let f = &r.frame;
                 let a = r.true_attacker.map_or(f.attacker.ends, |b| b.ends);
                 let tc = r.true_contacts.unwrap_or(f.contacts);
                 let d = f.defender.ends;
                 writeln!(
                     out,
-                    "{p},{g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{phase},{tactic},{},{},{}",
+                    "{p},{g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{phase},{tactic},{},{},{},{},{},{},{},{},{},{}",
                     f.tick, a.tip.x, a.tip.y, a.tip.z, a.grip.x, a.grip.y, a.grip.z, d.tip.x, d.tip.y, d.tip.z, d.grip.x, d.grip.y, d.grip.z,
                     u8::from(f.contacts.attacker_in_target), u8::from(f.contacts.defender_in_target), u8::from(f.contacts.bats_touch), f.events.delta,
-                    u8::from(tc.attacker_in_target), u8::from(tc.bats_touch), goal.x, goal.y, goal.z
+                    u8::from(tc.attacker_in_target), u8::from(tc.bats_touch), goal.x, goal.y, goal.z,
+                    op.at_s, op.clearance_m, op.clearance_needed_m, op.margin_s, op.margin_needed_s, u8::from(op.open), u8::from(op.impatient)
                 )
                 .map_err(io)?;
             }

@@ -61,11 +61,35 @@ def main(path):
     if entries:
         print(f"entries into the target per game {len(entries) / n:.2f}, mean length {statistics.mean(e['ticks'] for e in entries) * TICK_S:.2f} s, "
               f"mean untouched ticks {statistics.mean(e['points'] for e in entries):.1f}")
+    openings(games)
     if holds:
         never = sum(1 for h in holds if not h["in"]) / len(holds)
         goals = sorted(statistics.median(h["goal"]) for h in holds)
         print(f"holds per game {len(holds) / n:.2f}, never in the target {100 * never:.0f} %, "
               f"median planned tip distance from the centre {goals[len(goals) // 2]:.3f} m")
+
+
+def openings(games):
+    """Each weighing of an opening once (a new op_at): which of the person's two demands failed."""
+    seen = []
+    for rows in games.values():
+        last = None
+        for r in rows:
+            if "op_at" not in r or r["op_at"] == last or float(r["op_at"]) == 0.0:
+                continue
+            last = r["op_at"]
+            seen.append({k: float(r[k]) for k in ("op_clear", "op_clear_need", "op_margin", "op_margin_need", "op_open", "op_impatient")})
+    if not seen:
+        return
+    n = len(seen)
+    clear_short = sum(1 for o in seen if o["op_clear"] < o["op_clear_need"])
+    margin_short = sum(1 for o in seen if o["op_margin"] < o["op_margin_need"])
+    print(f"openings weighed {n} (per game {n / len(games):.0f}): open {100 * sum(o['op_open'] for o in seen) / n:.0f} %, "
+          f"out of patience {100 * sum(o['op_impatient'] for o in seen) / n:.0f} %; "
+          f"clearance short {100 * clear_short / n:.0f} %, margin short {100 * margin_short / n:.0f} %")
+    med = lambda k: statistics.median(o[k] for o in seen)
+    print(f"  median clearance {med('op_clear'):.3f} m (demanded {med('op_clear_need'):.3f}), "
+          f"median margin {med('op_margin'):.3f} s (demanded {med('op_margin_need'):.3f})")
 
 
 if __name__ == "__main__":

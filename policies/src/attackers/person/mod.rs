@@ -98,6 +98,26 @@ fn lerp(a: f32, b: f32, t: f32) -> f32 {
     a + (b - a) * t.clamp(0.0, 1.0)
 }
 
+/// The person's last weighing of an opening (for traces: where the waiting goes).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct OpeningSeen {
+    /// When it was weighed, seconds into the game.
+    pub at_s: f32,
+    /// The best opening's clearance from the robot's bat, metres (after the end-point noise).
+    pub clearance_m: f32,
+    /// The clearance the person demands, metres (by its aggression).
+    pub clearance_needed_m: f32,
+    /// The best opening's margin: the time the robot's bat needs to close the clearance less
+    /// the reach's duration, seconds.
+    pub margin_s: f32,
+    /// The margin the person demands, seconds.
+    pub margin_needed_s: f32,
+    /// Whether it was open (both demands met).
+    pub open: bool,
+    /// Whether the person was out of patience (it strikes open or not).
+    pub impatient: bool,
+}
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Phase {
     /// Outside the target, deciding every decision interval.
@@ -223,6 +243,7 @@ pub struct PersonModel {
     heard_next: u64,
     vis_ticks: usize,
     aud_ticks: usize,
+    last_opening: OpeningSeen,
 }
 
 impl PersonModel {
@@ -266,6 +287,7 @@ impl PersonModel {
             heard_next: 0,
             vis_ticks: 0,
             aud_ticks: 0,
+            last_opening: OpeningSeen::default(),
         }
     }
 
@@ -343,6 +365,11 @@ impl PersonModel {
     /// Where the bat's planned motion ends, (tip, grip), world frame (for tests and traces).
     pub fn planned_goal(&self) -> (Vec3, Vec3) {
         self.plan.goal()
+    }
+
+    /// The last opening the person weighed (for traces).
+    pub fn last_opening(&self) -> OpeningSeen {
+        self.last_opening
     }
 
     fn delay_ticks(&self, s: f32) -> usize {
@@ -610,8 +637,10 @@ impl PersonModel {
         let waited = self.t_s - self.episode.start_s;
         let wait = self.episode.tactic == Tactic::Wait;
         let need = lerp(0.20, -0.10, a) + self.margin_bias_s + if wait { 0.1 } else { 0.0 } - if self.episode.feinted { 0.1 } else { 0.0 };
-        let open = o.clearance_m >= lerp(0.05, 0.015, a) && o.margin_s >= need;
+        let clearance_needed = lerp(0.05, 0.015, a);
+        let open = o.clearance_m >= clearance_needed && o.margin_s >= need;
         let impatient = self.episode.feinted || waited > style.patience_s * (1.5 - a) * self.tr.patience_scale;
+        self.last_opening = OpeningSeen { at_s: self.t_s, clearance_m: o.clearance_m, clearance_needed_m: clearance_needed, margin_s: o.margin_s, margin_needed_s: need, open, impatient };
         if self.episode.tactic == Tactic::Lure && self.episode.lured.is_none() {
             let side = self.lure_side(robot);
             let tip = self.wait_spot(own, side, style.hover_gap_m);
@@ -786,6 +815,7 @@ impl Policy for PersonModel {
         self.rng = ChaCha8Rng::seed_from_u64(seed);
         self.vis_ticks = self.delay_ticks(self.tr.visual_delay_s);
         self.aud_ticks = self.delay_ticks(self.tr.auditory_delay_s);
+        self.last_opening = OpeningSeen::default();
         self.t_s = 0.0;
         self.acts = 0;
         let g = self.guard;
