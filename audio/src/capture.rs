@@ -459,17 +459,25 @@ impl PulseNullSink {
 
     /// Underruns the server logged so far: a playback stream that ran dry ("Underrun on '…'",
     /// "Implicit underrun of '…'": protocol-native's debug lines; the daemon logs at debug).
-    pub fn underruns(&self) -> usize {
-        let log = std::fs::read(self.dir.join("pulseaudio.log")).unwrap_or_default();
+    /// An unreadable log is an error naming it: counting it as no underruns would hide them.
+    pub fn underruns(&self) -> Result<usize, AudioError> {
+        let path = self.dir.join("pulseaudio.log");
+        let log = std::fs::read(&path).map_err(|e| device_err(format!("{}: {e}", path.display())))?;
         let log = String::from_utf8_lossy(&log);
-        log.matches("Implicit underrun of '").count() + log.matches("Underrun on '").count()
+        Ok(log.matches("Implicit underrun of '").count() + log.matches("Underrun on '").count())
     }
 
-    /// The last lines of the daemon's log, for an error.
+    /// The last lines of the daemon's log, for an error (or why there are none).
     pub fn log_tail(&self) -> String {
-        let log = std::fs::read_to_string(self.dir.join("pulseaudio.log")).unwrap_or_default();
-        let lines: Vec<&str> = log.lines().rev().take(5).collect();
-        lines.into_iter().rev().collect::<Vec<_>>().join(" | ")
+        let path = self.dir.join("pulseaudio.log");
+        match std::fs::read(&path) {
+            Ok(log) => {
+                let log = String::from_utf8_lossy(&log);
+                let lines: Vec<&str> = log.lines().rev().take(5).collect();
+                lines.into_iter().rev().collect::<Vec<_>>().join(" | ")
+            }
+            Err(e) => format!("no log ({}: {e})", path.display()),
+        }
     }
 }
 
@@ -692,18 +700,20 @@ pub fn device_capture_bench(cfg: &CueConfig, ticks: u64) -> serde_json::Value {
     std::env::set_var("PULSE_SERVER", pulse.server());
     let mut hosts = serde_json::Map::new();
     for host in ["pulseaudio", "alsa"] {
-        let before = pulse.underruns();
-        let run = MonitorCapture::start(pulse.server(), &format!("{NULL_SINK}.monitor"), cfg.sample_rate, Instant::now())
-            .and_then(|c| run_device_capture(cfg, Some(host), c, ticks));
+        let run = pulse.underruns().and_then(|before| {
+            let c = MonitorCapture::start(pulse.server(), &format!("{NULL_SINK}.monitor"), cfg.sample_rate, Instant::now())?;
+            let r = run_device_capture(cfg, Some(host), c, ticks)?;
+            Ok((r, pulse.underruns()?.saturating_sub(before)))
+        });
         let v = match run {
-            Ok(r) => json!({
+            Ok((r, underruns)) => json!({
                 "latency_ms": { "n": r.analysis.latency_ms.len(), "median": r.latency_ms[0], "p99": r.latency_ms[1] },
                 "tones": r.analysis.bursts,
                 "expected": r.analysis.expected,
                 "faults": r.analysis.faults.len(),
                 "first_fault": r.analysis.faults.first(),
                 "dropouts": r.analysis.dropouts,
-                "server_underruns": pulse.underruns().saturating_sub(before),
+                "server_underruns": underruns,
                 "callback_frames_max": r.device.max_buffer_frames,
                 "callback_scheduler": r.device.callback_scheduler,
                 "push_to_render_mean_us": r.device.latency_mean_us,

@@ -44,11 +44,11 @@ fn a_scripted_games_cues_through_pulseaudio_are_heard_as_scripted() {
     let ticks = 2050; // 0.5 s of lead-in, then a 20 s round
     let mut runs = Vec::new();
     for host in ["pulseaudio", "alsa"] {
-        let underruns_before = pulse.underruns();
+        let underruns_before = pulse.underruns().expect("the daemon's log");
         let capture = MonitorCapture::start(pulse.server(), &format!("{NULL_SINK}.monitor"), cfg.sample_rate, Instant::now())
             .expect("start parec on the null sink's monitor");
         let report = run_device_capture(&cfg, Some(host), capture, ticks).unwrap_or_else(|e| panic!("{host}: {e} (daemon log: {})", pulse.log_tail()));
-        let underruns = pulse.underruns().saturating_sub(underruns_before);
+        let underruns = pulse.underruns().expect("the daemon's log").saturating_sub(underruns_before);
         let mut shown = serde_json::to_value(&report).unwrap();
         shown["analysis"]["latency_ms"] = serde_json::json!(format!("{} values", report.analysis.latency_ms.len()));
         shown["analysis"]["duration_error_ms"] = serde_json::json!(format!("{} values", report.analysis.duration_error_ms.len()));

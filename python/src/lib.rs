@@ -37,9 +37,14 @@ fn action_of(values: &[f32]) -> PyResult<[f32; ACTION_V1_LEN]> {
 /// form (events, contacts, interventions by name, the truth), the same as `fencing simulate`'s.
 type PyStep = (Vec<f32>, f64, bool, u32, String, Option<String>);
 
+/// A step's record and summary as the runtime's own JSON.
+fn record_json(record: &fencing_runtime::game_loop::TickRecord, summary: Option<&fencing_runtime::game_loop::GameSummary>) -> PyResult<(String, Option<String>)> {
+    let err = |e: serde_json::Error| PyRuntimeError::new_err(e.to_string());
+    Ok((serde_json::to_string(record).map_err(err)?, summary.map(serde_json::to_string).transpose().map_err(err)?))
+}
+
 fn py_step(s: EnvStep) -> PyResult<PyStep> {
-    let record = serde_json::to_string(&s.record).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-    let summary = s.summary.map(|x| serde_json::to_string(&x)).transpose().map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let (record, summary) = record_json(&s.record, s.summary.as_ref())?;
     Ok((s.observation.to_vec(), s.reward, s.terminated, s.ticks, record, summary))
 }
 
@@ -143,8 +148,7 @@ impl AttackerCore {
 type PyDuelStep = (Vec<f32>, bool, Vec<f32>, f64, bool, String, Option<String>);
 
 fn py_duel_step(s: DuelStep) -> PyResult<PyDuelStep> {
-    let record = serde_json::to_string(&s.record).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-    let summary = s.summary.map(|x| serde_json::to_string(&x)).transpose().map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let (record, summary) = record_json(&s.record, s.summary.as_ref())?;
     Ok((s.defender_observation.to_vec(), s.defender_decides, s.attacker_observation.to_vec(), s.reward, s.terminated, record, summary))
 }
 

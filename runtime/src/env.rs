@@ -365,14 +365,13 @@ impl DuelEnv {
     /// them), observed at tick 0: (the defender's observation, whether it decides, the
     /// attacker's observation: its bat at the synthetic players' guard and the robot's at rest).
     pub fn reset(&mut self, seed: u64) -> Result<([f32; OBSERVATION_V1_LEN], bool, [f32; OBSERVATION_V1_LEN]), EnvError> {
-        let game = simulated_game(&self.settings, Box::new(OutsideDefender), Box::new(OutsideAttacker), seed)?.with_outside_attacker();
+        let mut game = simulated_game(&self.settings, Box::new(OutsideDefender), Box::new(OutsideAttacker), seed)?.with_outside_attacker();
+        let defender = game.observe(SIMULATION_START_NS);
+        let attacker = game.attacker_view(0.0).map_or([0.0; OBSERVATION_V1_LEN], |o| o.values);
         self.game = Some(game);
         self.k = 0;
         self.score = 0;
-        let game = self.game.as_mut().ok_or(EnvError::NoGame("was never started"))?;
-        let defender = game.observe(SIMULATION_START_NS);
         self.defender_decides = defender.is_some();
-        let attacker = game.attacker_view(0.0).map_or([0.0; OBSERVATION_V1_LEN], |o| o.values);
         Ok((defender.map_or([0.0; OBSERVATION_V1_LEN], |o| o.values), self.defender_decides, attacker))
     }
 
