@@ -39,9 +39,10 @@ seed=${FUZZ_SEED:-1}
 targets=("$@")
 if [[ ${#targets[@]} -eq 0 ]]; then mapfile -t targets < <(fuzz list); fi
 work=${FUZZ_WORK:-target/fuzz-corpus}
-# FUZZ_OPT_LEVEL (default 3): .ci/run's smoke run builds at 1. The instrumented build is most of
-# CI's fuzz step (cold, measured: 11 min at 1; about 17 min at 3, read off a cold CI log), and five
-# seconds of fuzzing need speed less than they need the build.
+# FUZZ_OPT_LEVEL (default 3): .ci/run's smoke run builds at 0. The instrumented build is most of
+# CI's fuzz step (cold, measured with the ten 5 s runs: 5 min 43 s at 0, 11 min 17 s at 1; about
+# 17 min at 3, read off a cold CI log), and five seconds of fuzzing need the build more than speed
+# (at 0 the slowest target still runs 7 executions a second through its corpus).
 export CARGO_PROFILE_RELEASE_LTO=false CARGO_PROFILE_RELEASE_CODEGEN_UNITS=16 CARGO_PROFILE_RELEASE_DEBUG=false
 export CARGO_PROFILE_RELEASE_OPT_LEVEL="${FUZZ_OPT_LEVEL:-3}"
 flags=(--features libfuzzer -s none -a -O)
