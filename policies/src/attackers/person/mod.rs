@@ -451,8 +451,13 @@ impl PersonModel {
         t
     }
 
+    /// Where the tip hovers beside side `side`: `gap_m` outside the sphere the tones mark (the
+    /// target's radius plus the bat's: a bat whose axis hovered `gap_m` outside the bare radius
+    /// was 1 cm from sounding at the lure's and the wait's 4 cm, and the robot's bat that came
+    /// over to it pushed it in: a third of the penalty points against the heuristic were taken
+    /// luring or waiting).
     fn hover_tip(&self, side: usize, gap_m: f32) -> Vec3 {
-        self.aim_centre() + side_direction(side, self.toward_person) * (self.radius_m + gap_m)
+        self.aim_centre() + side_direction(side, self.toward_person) * (self.tone_radius_m + gap_m)
     }
 
     /// The best attack now, and whether the robot's bat leaves it open.
@@ -556,24 +561,52 @@ impl PersonModel {
         }
     }
 
-    /// Pull out: the bat drawn back along its own axis, toward the person, until its tip is
-    /// clear of the believed target by the tactic's hover gap (at least 12 cm). A withdrawal is
-    /// urgent: the reach under way is stopped where it is (a stop-signal abort, not a superposed
-    /// revision) and replaced. (It used to go to the hover of the side attacked, which could lie
-    /// across the target: the bat then swept through the robot's bat on its way out.)
-    fn withdraw(&mut self, own: &BatEnds) {
+    /// Pull out: the quickest way out of the believed target that does not head into the robot's
+    /// bat. The person weighs four directions for its tip: back along the bat's own axis (toward
+    /// the person), radially out (from the believed centre through the bat's nearest point), and
+    /// each of those turned half toward "away from the robot's bat" as perceived; it drops those
+    /// that head toward the robot's bat, and takes the one that gets the bat out of the tones'
+    /// sphere in the shortest move, then on until it is clear of the believed target by the
+    /// tactic's hover gap (at least 12 cm) beyond that sphere. A withdrawal is urgent: the reach under way is stopped
+    /// where it is (a stop-signal abort, not a superposed revision) and replaced.
+    ///
+    /// (It used to go to the hover of the side attacked, which could lie across the target: the
+    /// bat then swept through the robot's bat on its way out. Then straight back along the axis:
+    /// against the heuristic, which blocks from the person's side, 55 % of the persons' penalty
+    /// points were taken while withdrawing, none while holding. Back and away from the robot, half
+    /// and half, was worse: the move out of the target got longer.)
+    fn withdraw(&mut self, own: &BatEnds, robot: &PerceivedBat) {
         let (tip, grip) = self.plan.at(self.t_s);
         self.plan = Plan::hold(tip, grip);
         let gap = self.episode.tactic.style().hover_gap_m.max(0.12);
-        let back = (own.grip - own.tip).normalize_or(self.toward_person);
         let c = self.belief.centre_m;
-        // How far back along the axis the tip must go to be `gap` outside the believed surface.
-        let rel = own.tip - c;
-        let along = rel.dot(back);
-        let need = self.radius_m + gap;
-        let perp2 = (rel.length_squared() - along * along).max(0.0);
-        let pull = if perp2 >= need * need { 0.05 } else { (need * need - perp2).sqrt() - along };
-        let target = own.tip + back * pull.clamp(0.05, 0.45);
+        let axis_back = (own.grip - own.tip).normalize_or(self.toward_person);
+        let (q, _) = closest_point_on_segment(c, own.grip, own.tip);
+        let radial = (q - c).normalize_or(axis_back);
+        let (_, _, _, on_own, on_robot) = bat_distance(own, &robot.ends);
+        let away = (on_own - on_robot).normalize_or_zero();
+        let out_gap = 0.02;
+        // The shortest move along `dir` after which the bat keeps `gap_m` outside the believed
+        // surface (0.45 m at most).
+        let distance_to = |dir: Vec3, gap_m: f32| {
+            let mut d = 0.05;
+            while d < 0.45 && self.bat_gap_m(own.tip + dir * d) < gap_m {
+                d += 0.025;
+            }
+            d
+        };
+        let mut best = (axis_back, f32::INFINITY);
+        for dir in [axis_back, radial, (axis_back + away).normalize_or(axis_back), (radial + away).normalize_or(radial)] {
+            if dir.dot(away) < -0.2 {
+                continue;
+            }
+            let d = distance_to(dir, out_gap);
+            if d < best.1 {
+                best = (dir, d);
+            }
+        }
+        let dir = best.0;
+        let target = own.tip + dir * distance_to(dir, gap);
         let t = self.reach(own, target, 0.3, false);
         self.phase = Phase::Withdrawing { until_s: self.t_s + t };
     }
@@ -671,7 +704,7 @@ impl PersonModel {
         }
     }
 
-    /// Where to go now to wait beside side `side`, `gap_m` outside the believed surface: round
+    /// Where to go now to wait beside side `side`, `gap_m` outside the believed tone sphere: round
     /// the target, not through it (a spot across the target is approached by the point out
     /// from the target halfway there), and with the whole bat out of it, not only the tip (a
     /// waiting bat whose shaft crossed the target was touched there, and the heuristic's
@@ -681,21 +714,21 @@ impl PersonModel {
         let c = self.belief.centre_m;
         let mid = own.tip.lerp(goal, 0.5);
         if self.bat_gap_m(mid) < gap_m {
-            self.clear_spot(c + (mid - c + self.toward_person * 0.05).normalize_or(self.toward_person) * (self.radius_m + gap_m + 0.05), gap_m)
+            self.clear_spot(c + (mid - c + self.toward_person * 0.05).normalize_or(self.toward_person) * (self.tone_radius_m + gap_m + 0.05), gap_m)
         } else {
             goal
         }
     }
 
-    /// How far the bat aimed at `tip` keeps outside the believed target, metres (negative:
-    /// inside).
+    /// How far the axis of the bat aimed at `tip` keeps outside the believed tone sphere (where
+    /// the bat starts to sound), metres (negative: inside).
     fn bat_gap_m(&self, tip: Vec3) -> f32 {
         let (t, g) = self.limits.aim(tip);
         let (q, _) = closest_point_on_segment(self.belief.centre_m, g, t);
-        (q - self.belief.centre_m).length() - self.radius_m
+        (q - self.belief.centre_m).length() - self.tone_radius_m
     }
 
-    /// `tip` moved out until the bat aimed at it keeps `gap_m` outside the believed target
+    /// `tip` moved out until the bat aimed at it keeps `gap_m` outside the believed tone sphere
     /// (pushed away from the centre, through the bat's nearest point, a few times).
     fn clear_spot(&self, mut tip: Vec3, gap_m: f32) -> Vec3 {
         let c = self.belief.centre_m;
@@ -703,7 +736,7 @@ impl PersonModel {
             let (t, g) = self.limits.aim(tip);
             let (q, _) = closest_point_on_segment(c, g, t);
             let off = q - c;
-            let short = self.radius_m + gap_m - off.length();
+            let short = self.tone_radius_m + gap_m - off.length();
             if short <= 1e-3 {
                 break;
             }
@@ -865,14 +898,14 @@ impl Policy for PersonModel {
         self.listen(&own);
         let t = self.t_s;
         match self.phase {
-            Phase::Striking { .. } | Phase::Holding { .. } | Phase::Feinting { .. } | Phase::Sweeping { .. } if self.threatened(&own, &robot, own_v) => self.withdraw(&own),
+            Phase::Striking { .. } | Phase::Holding { .. } | Phase::Feinting { .. } | Phase::Sweeping { .. } if self.threatened(&own, &robot, own_v) => self.withdraw(&own, &robot),
             // Waiting at (or, by a wrong belief, in) the target with the robot's bat on it: back
             // off rather than wait there to be touched. Only a touch or the robot's own approach
             // counts: a robot's bat that merely sits near is no threat to a bat outside the
             // target, and the person's own move to its waiting spot is not the robot closing in
             // (counting it, the person backed off every time it settled beside a parked bat, and
             // persons facing a robot parked in the target scored 5–43 ticks a game).
-            Phase::Ready if self.near_target(&own) && self.threatened_within(&own, &robot, (Vec3::ZERO, Vec3::ZERO), 0.005) => self.withdraw(&own),
+            Phase::Ready if self.near_target(&own) && self.threatened_within(&own, &robot, (Vec3::ZERO, Vec3::ZERO), 0.005) => self.withdraw(&own, &robot),
             Phase::Striking { arrive_s, sweep_at_s } => {
                 if sweep_at_s.is_some_and(|at| t >= at) {
                     let side = opposite_side(self.episode.side);
@@ -888,7 +921,7 @@ impl Policy for PersonModel {
                 let hold_max = self.hold_s.min(self.episode.tactic.style().hold_max_s * (0.5 + self.tr.aggression));
                 let listen = self.tr.auditory_delay_s + 0.12;
                 if t - since_s > hold_max {
-                    self.withdraw(&own);
+                    self.withdraw(&own, &robot);
                 } else if t - since_s > listen && t - self.last_in_tone_s > listen {
                     let depth = if corrections == 0 { 0.3 } else { -0.3 };
                     let tip = self.aim_centre() + side_direction(self.episode.side, self.toward_person) * (depth * self.radius_m);
@@ -902,7 +935,7 @@ impl Policy for PersonModel {
                         self.reach(&own, tip, 0.05, true);
                         self.phase = Phase::Holding { since_s: t, corrections: corrections + 1 };
                     } else {
-                        self.withdraw(&own);
+                        self.withdraw(&own, &robot);
                     }
                 }
             }
