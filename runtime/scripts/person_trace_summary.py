@@ -3,7 +3,8 @@
 
     python3 runtime/scripts/person_trace_summary.py OUT.csv
 
-Prints, per game on average: the seconds spent in each phase of the person model, the entries
+Prints, per game on average: the seconds spent in each phase of the person model and the penalty
+points taken in each, the entries
 into the target (true bat) with their length and points, the share of holds that never entered
 the target, and the belief-free geometry of the holds (how far the planned tip was from the
 target centre). Standard library only.
@@ -27,6 +28,7 @@ def main(path):
     if n == 0:
         sys.exit(f"{path}: no rows")
     phase_time = collections.Counter()
+    penalty_by_phase = collections.Counter()
     entries = []
     holds = []
     for rows in games.values():
@@ -34,6 +36,8 @@ def main(path):
         hold = None
         for r in rows:
             phase_time[r["phase"]] += TICK_S
+            if float(r["delta"]) < 0:
+                penalty_by_phase[r["phase"]] += float(r["delta"])
             inside = r["tin"] == "1"
             if inside and stay is None:
                 stay = {"ticks": 0, "points": 0}
@@ -58,6 +62,7 @@ def main(path):
             holds.append(hold)
     print(f"{n} games")
     print("seconds per game by phase:", {k: round(v / n, 2) for k, v in phase_time.most_common()})
+    print("penalty points per game by phase:", {k: round(v / n, 1) for k, v in sorted(penalty_by_phase.items(), key=lambda kv: kv[1])})
     if entries:
         print(f"entries into the target per game {len(entries) / n:.2f}, mean length {statistics.mean(e['ticks'] for e in entries) * TICK_S:.2f} s, "
               f"mean untouched ticks {statistics.mean(e['points'] for e in entries):.1f}")

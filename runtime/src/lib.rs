@@ -46,6 +46,7 @@ pub mod robot;
 pub mod session;
 pub mod search_record;
 pub mod simulate;
+pub mod stackelberg;
 pub mod sysid;
 pub mod topics;
 pub mod train;

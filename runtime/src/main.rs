@@ -60,6 +60,9 @@ enum Command {
     /// System identification of the arm and its controller (seed 4.3.4): excitation sequences,
     /// recordings, and the CMA-ES fit of the plant's parameters and the controller's gains.
     Sysid(cli::sysid::Args),
+    /// MADDPG and ST-MADDPG in the simulated game (seed 5.6): train a configuration, evaluate its
+    /// attacker against the heuristic, export either agent as an ONNX policy.
+    Stackelberg(cli::stackelberg::Args),
 }
 
 fn main() -> ExitCode {
@@ -81,6 +84,7 @@ fn main() -> ExitCode {
         Command::Train(args) => cli::train::run(args),
         Command::Policy(args) => cli::policy::run(args),
         Command::Sysid(args) => cli::sysid::run(args),
+        Command::Stackelberg(args) => cli::stackelberg::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

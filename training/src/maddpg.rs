@@ -113,7 +113,13 @@ pub enum MaddpgError {
     /// A sample asked of an empty buffer.
     #[error("the replay buffer is empty")]
     Empty,
+    /// Bytes that are not a buffer written by [`ReplayBuffer::to_bytes`].
+    #[error("not a replay buffer: {0}")]
+    Bytes(String),
 }
+
+/// The first bytes of [`ReplayBuffer::to_bytes`].
+const BUFFER_MAGIC: &[u8; 8] = b"FENRB001";
 
 /// One step of the game as the buffer keeps it.
 #[derive(Debug, Clone, Copy)]
@@ -276,6 +282,48 @@ impl ReplayBuffer {
         }
     }
 
+    /// The buffer as bytes, to checkpoint it: a magic, the widths, capacity, length and next
+    /// slot (little-endian u64), then the rows held (f64, little-endian), in slot order.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(56 + self.data.len() * 8);
+        out.extend_from_slice(BUFFER_MAGIC);
+        for v in [self.widths.state, self.widths.protector_action, self.widths.attacker_action, self.capacity, self.len, self.next] {
+            out.extend_from_slice(&(v as u64).to_le_bytes());
+        }
+        for x in &self.data[..self.len * self.widths.row()] {
+            out.extend_from_slice(&x.to_le_bytes());
+        }
+        out
+    }
+
+    /// A buffer read back from [`ReplayBuffer::to_bytes`]; a truncated or inconsistent file is an
+    /// error, never a partial buffer.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, MaddpgError> {
+        let bad = |why: &str| MaddpgError::Bytes(why.to_string());
+        if bytes.len() < 56 || &bytes[..8] != BUFFER_MAGIC {
+            return Err(bad("no header"));
+        }
+        let word = |i: usize| -> Result<usize, MaddpgError> {
+            let v = u64::from_le_bytes(bytes[8 + 8 * i..16 + 8 * i].try_into().expect("8 bytes"));
+            usize::try_from(v).map_err(|_| bad("a count beyond this machine's"))
+        };
+        let widths = Widths { state: word(0)?, protector_action: word(1)?, attacker_action: word(2)? };
+        let (capacity, len, next) = (word(3)?, word(4)?, word(5)?);
+        if capacity == 0 || len > capacity || next >= capacity || (len < capacity && next != len) {
+            return Err(bad("inconsistent capacity, length and next slot"));
+        }
+        let values = len.checked_mul(widths.row()).ok_or_else(|| bad("too large"))?;
+        let body = &bytes[56..];
+        if body.len() != values.checked_mul(8).ok_or_else(|| bad("too large"))? {
+            return Err(bad(&format!("{} bytes of rows, expected {}", body.len(), values * 8)));
+        }
+        let data: Vec<f64> = body.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect();
+        if !data.iter().all(|x| x.is_finite()) {
+            return Err(bad("a value that is not finite"));
+        }
+        Ok(Self { widths, capacity, data, len, next })
+    }
+
     /// `n` transitions drawn uniformly with replacement.
     pub fn sample(&self, n: usize, rng: &mut impl Rng) -> Result<Batch, MaddpgError> {
         if self.len == 0 {
@@ -366,8 +414,9 @@ pub struct UpdateStats {
     pub cg_residual: f64,
 }
 
-/// The two actors, their critic, the target networks and their optimisers.
-#[derive(Debug, Clone)]
+/// The two actors, their critic, the target networks and their optimisers (serialisable: a
+/// checkpoint is this and the buffer).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Maddpg {
     /// The numbers.
     pub config: MaddpgConfig,

@@ -242,3 +242,32 @@ fn maddpg_reaches_the_saddle_of_a_zero_sum_game_with_either_update() {
         );
     }
 }
+
+#[test]
+fn the_buffer_round_trips_through_its_bytes_and_a_damaged_file_is_refused() {
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    for pushes in [0, 2, 3, 7] {
+        let mut b = ReplayBuffer::new(W, 3);
+        for _ in 0..pushes {
+            let v: Vec<f64> = (0..6).map(|_| rng.random_range(-1.0..1.0)).collect();
+            b.push(&transition(&v, rng.random_range(-1.0..1.0), rng.random_bool(0.5))).unwrap();
+        }
+        let bytes = b.to_bytes();
+        let back = ReplayBuffer::from_bytes(&bytes).unwrap();
+        assert_eq!(back.to_bytes(), bytes, "{pushes} pushes");
+        assert_eq!(back.len(), b.len());
+        for i in 0..b.len() {
+            assert_eq!(back.get(i).unwrap().reward, b.get(i).unwrap().reward);
+        }
+        // A push after the round trip lands where it would have.
+        let v = [9.0, 9.0, 0.0, 0.0, 9.0, 9.0];
+        let (mut b2, mut back2) = (b.clone(), back);
+        b2.push(&transition(&v, 9.0, true)).unwrap();
+        back2.push(&transition(&v, 9.0, true)).unwrap();
+        assert_eq!(b2.to_bytes(), back2.to_bytes());
+        if !bytes.is_empty() {
+            assert!(matches!(ReplayBuffer::from_bytes(&bytes[..bytes.len() - 1]), Err(MaddpgError::Bytes(_))), "truncated");
+        }
+    }
+    assert!(matches!(ReplayBuffer::from_bytes(b"not a buffer at all, not even close to one......................"), Err(MaddpgError::Bytes(_))));
+}

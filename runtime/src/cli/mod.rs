@@ -16,6 +16,7 @@ pub mod report;
 pub mod rescore;
 pub mod session;
 pub mod simulate;
+pub mod stackelberg;
 pub mod sysid;
 pub mod track;
 pub mod tracker;

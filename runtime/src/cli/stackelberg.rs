@@ -1,0 +1,129 @@
+//! `fencing stackelberg train|evaluate|export`: MADDPG and ST-MADDPG in the simulated game
+//! (issue 18; the seed's section 5.6).
+
+use std::path::PathBuf;
+
+use clap::Subcommand;
+use fencing_policies::Role;
+use fencing_runtime::config;
+use fencing_runtime::game_loop::setup::SimulationSettings;
+use fencing_runtime::stackelberg::{evaluate, export, load_actors, train, Progress, RunConfig, CONFIGURATIONS};
+
+// The arguments of `fencing stackelberg`.
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    command: StackelbergCommand,
+}
+
+#[derive(Subcommand)]
+enum StackelbergCommand {
+    /// Co-evolve a protector and an attacker by one configuration (resumes what --out holds).
+    Train {
+        /// normal, la0-50, la0-500, la0-1000, la1-50, la1-500 or la1-1000 (la0: the protector
+        /// leads; la1: the attacker; the number is λ).
+        #[arg(long, default_value = "normal")]
+        configuration: String,
+        /// The run's seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// `full` (the experiment's numbers) or `smoke` (two games, small networks: CI).
+        #[arg(long, default_value = "full")]
+        preset: String,
+        /// Games (default: the preset's); a later call with more games goes on.
+        #[arg(long)]
+        games: Option<u32>,
+        /// The run folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Play a run's attacker against a protector (the heuristic by default): score and strikes.
+    Evaluate {
+        /// The run folder.
+        #[arg(long)]
+        run: PathBuf,
+        /// The protector (a name `fencing simulate --defender` takes).
+        #[arg(long, default_value = "heuristic")]
+        defender: String,
+        /// Games (the seed: 100).
+        #[arg(long, default_value_t = 100)]
+        games: u32,
+        /// The games' seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
+    /// Write a run's protector or attacker as an ONNX policy of the library's contract.
+    Export {
+        /// The run folder.
+        #[arg(long)]
+        run: PathBuf,
+        /// `protector` (a defender policy) or `attacker`.
+        #[arg(long)]
+        role: String,
+        /// The policy's name in its metadata.
+        #[arg(long)]
+        name: String,
+        /// The ONNX file to write.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+fn settings() -> Result<SimulationSettings, String> {
+    let arena = config::load_arena(None).map_err(|e| e.to_string())?;
+    let rules = config::load_rules(None).map_err(|e| e.to_string())?;
+    Ok(SimulationSettings::new(arena, rules))
+}
+
+pub fn run(args: Args) -> Result<(), String> {
+    match args.command {
+        StackelbergCommand::Train { configuration, seed, preset, games, out, json } => {
+            if !CONFIGURATIONS.contains(&configuration.as_str()) && !configuration.starts_with("la") {
+                return Err(format!("--configuration {configuration}: must be one of {}", CONFIGURATIONS.join(", ")));
+            }
+            let mut config = match preset.as_str() {
+                "full" => RunConfig::full(&configuration, seed),
+                "smoke" => RunConfig::smoke(&configuration, seed),
+                other => return Err(format!("--preset {other}: must be full or smoke")),
+            };
+            if let Some(g) = games {
+                config.games = g;
+            }
+            let bar = fencing_runtime::progress::Progress::new("stackelberg", "games", u64::from(config.games), fencing_runtime::progress::Display::for_command(json));
+            let report = train(&config, &settings()?, &out, |p| match p {
+                Progress::Game { record: r, resumed } => {
+                    bar.inc(1);
+                    let f = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.4}"));
+                    tracing::info!(target: "fencing", "game {:>4}{}: attacker {:>6}, strikes {:>3}, updates {:>6}, critic loss {}, J {}, correction {}, cg residual {}, {:.1} s",
+                        r.game, if resumed { " (on record)" } else { "" }, r.attacker_score, r.strikes, r.updates, f(r.critic_loss), f(r.mean_q), f(r.correction_norm), f(r.cg_residual), r.wall_s);
+                }
+            })?;
+            bar.finish();
+            if json {
+                return super::print_json(&report);
+            }
+            println!("{}: {} games ({} now), {} ticks, {} updates", out.display(), report.games, report.played_now, report.steps, report.updates);
+            Ok(())
+        }
+        StackelbergCommand::Evaluate { run, defender, games, seed } => {
+            let (_, attacker, _) = load_actors(&run)?;
+            let e = evaluate(&attacker, &settings()?, &defender, games, seed)?;
+            super::print_json(&e)
+        }
+        StackelbergCommand::Export { run, role, name, out } => {
+            let (protector, attacker, config) = load_actors(&run)?;
+            let (actor, role) = match role.as_str() {
+                "protector" => (protector, Role::Defender),
+                "attacker" => (attacker, Role::Attacker),
+                other => return Err(format!("--role {other}: must be protector or attacker")),
+            };
+            let bytes = export(&actor, role, &name, &config, &run);
+            std::fs::write(&out, bytes).map_err(|e| format!("{}: {e}", out.display()))?;
+            println!("wrote {}", out.display());
+            Ok(())
+        }
+    }
+}

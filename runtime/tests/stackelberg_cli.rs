@@ -1,0 +1,87 @@
+//! `fencing stackelberg` end to end on its smoke preset: a run trained in two sessions (with a
+//! game on record past its checkpoint, as a kill leaves it) ends exactly where an uninterrupted
+//! run does; a folder of another configuration is refused by name; the attacker is evaluated
+//! against the heuristic; either agent exports as an ONNX policy the contract accepts.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn fencing(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fencing")).args(args).output().unwrap()
+}
+
+fn train(out: &Path, configuration: &str, games: &str) -> Output {
+    fencing(&["stackelberg", "train", "--preset", "smoke", "--seed", "4", "--configuration", configuration, "--games", games, "--json", "--out", out.to_str().unwrap()])
+}
+
+fn ok(o: &Output) -> String {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stdout.clone()).unwrap()
+}
+
+/// games.jsonl without its wall times (which differ from run to run).
+fn games(dir: &Path) -> Vec<serde_json::Value> {
+    std::fs::read_to_string(dir.join("games.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
+            v.as_object_mut().unwrap().remove("wall_s");
+            v
+        })
+        .collect()
+}
+
+#[test]
+fn a_run_resumed_after_a_kill_ends_where_an_uninterrupted_run_does() {
+    let root = std::env::temp_dir().join(format!("fencing-stackelberg-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let (straight, parts) = (root.join("straight"), root.join("parts"));
+
+    let report: serde_json::Value = serde_json::from_str(&ok(&train(&straight, "la1-50", "2"))).unwrap();
+    assert_eq!(report["games"], 2);
+    assert!(report["updates"].as_u64().unwrap() > 0, "the smoke run updates: {report}");
+
+    ok(&train(&parts, "la1-50", "1"));
+    // A game logged after the last checkpoint, as a kill between the two leaves it.
+    let log = parts.join("games.jsonl");
+    let text = std::fs::read_to_string(&log).unwrap();
+    std::fs::write(&log, format!("{text}{}", text.lines().last().unwrap().replace("\"game\":0", "\"game\":1") + "\n")).unwrap();
+    let resumed: serde_json::Value = serde_json::from_str(&ok(&train(&parts, "la1-50", "2"))).unwrap();
+    assert_eq!(resumed["played_now"], 1, "the game past the checkpoint is played again: {resumed}");
+
+    assert_eq!(games(&straight), games(&parts), "the same games");
+    assert_eq!(games(&straight).len(), 2);
+    assert_eq!(std::fs::read(straight.join("checkpoint.json")).unwrap(), std::fs::read(parts.join("checkpoint.json")).unwrap(), "the same networks");
+    assert_eq!(std::fs::read(straight.join("buffer.bin")).unwrap(), std::fs::read(parts.join("buffer.bin")).unwrap(), "the same buffer");
+
+    let other = train(&parts, "normal", "2");
+    assert!(!other.status.success());
+    let err = String::from_utf8_lossy(&other.stderr);
+    assert!(err.contains("config.json") && err.contains("another run"), "{err}");
+
+    let e: serde_json::Value = serde_json::from_str(&ok(&fencing(&["stackelberg", "evaluate", "--run", straight.to_str().unwrap(), "--games", "2"]))).unwrap();
+    assert_eq!(e["defender"], "heuristic");
+    assert_eq!(e["scores"].as_array().unwrap().len(), 2);
+    assert_eq!(e["strikes"].as_array().unwrap().len(), 2);
+
+    for (role, contract) in [("attacker", "attacker"), ("protector", "defender")] {
+        let file = root.join(format!("{role}.onnx"));
+        ok(&fencing(&["stackelberg", "export", "--run", straight.to_str().unwrap(), "--role", role, "--name", "st-test", "--out", file.to_str().unwrap()]));
+        let check: serde_json::Value = serde_json::from_str(&ok(&fencing(&["policy", "check", file.to_str().unwrap(), "--json"]))).unwrap();
+        assert_eq!(check["role"], contract, "{check}");
+    }
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
+fn a_configuration_that_is_not_one_is_refused() {
+    let dir = std::env::temp_dir().join(format!("fencing-stackelberg-bad-{}", std::process::id()));
+    let o = train(&dir, "la2-50", "1");
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("la2-50"));
+    let o = train(&dir, "la0-x", "1");
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("la0-x"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
