@@ -21,6 +21,8 @@
 
 use std::ops::{Add, AddAssign, Mul, Neg, Sub};
 
+use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut};
+
 use crate::mlp::Mlp;
 
 /// What the passes compute in: `f64`, or [`Dual`] for directional derivatives.
@@ -131,6 +133,8 @@ impl<T: Scalar> Pass<T> {
     }
 
     /// Back-propagate `d_output`: add d/dparams to `grads` (when given) and return d/dinput.
+    /// (The per-sample reference the batched passes are tested against.)
+    #[cfg(test)]
     fn backward(&self, sizes: &[usize], output_tanh: bool, params: &[T], d_output: &[T], mut grads: Option<&mut [T]>) -> Vec<T> {
         let layers = sizes.len() - 1;
         let one = T::constant(1.0);
@@ -292,6 +296,7 @@ impl CriticGame {
     }
 
     /// (∇_θ1 J, ∇_θ2 J), in whatever `T` the parameters are given in.
+    #[cfg(test)]
     fn gradients<T: Scalar>(&self, theta1: &[T], theta2: &[T]) -> (Vec<T>, Vec<T>) {
         let (l, f, c) = (&self.leader, &self.follower, &self.critic);
         let w: Vec<T> = c.params.iter().map(|&p| T::constant(p)).collect();
@@ -314,27 +319,202 @@ impl CriticGame {
     }
 }
 
+
+/// A batch of dual numbers as two matrices (one sample per row): the values, and their
+/// derivatives along one direction (none: zero).
+struct DualBatch {
+    re: DMatrix<f64>,
+    du: Option<DMatrix<f64>>,
+}
+
+/// One network's forward pass over a batch, in dual arithmetic: its activations, kept for the
+/// backward pass.
+struct BatchPass {
+    acts: Vec<DualBatch>,
+}
+
+/// Layer l's Wᵀ (in × out), read in place from [`Mlp`]'s row-major W (out × in).
+fn weights_t<'a>(sizes: &[usize], params: &'a [f64], l: usize) -> DMatrixView<'a, f64> {
+    let (wo, _) = offsets(sizes, l);
+    DMatrixView::from_slice(&params[wo..wo + sizes[l] * sizes[l + 1]], sizes[l], sizes[l + 1])
+}
+
+fn add_bias(z: &mut DMatrix<f64>, b: &[f64]) {
+    for (j, mut col) in z.column_iter_mut().enumerate() {
+        col.add_scalar_mut(b[j]);
+    }
+}
+
+/// s ⊙ (1 − a²) for the dual batches s and a (tanh's derivative, by the product rule).
+fn times_tanh_derivative(g: &mut DualBatch, a: &DualBatch) {
+    let one_minus = a.re.map(|x| 1.0 - x * x);
+    if let Some(gdu) = g.du.as_mut() {
+        gdu.component_mul_assign(&one_minus);
+    }
+    if let Some(adu) = &a.du {
+        // d(1 − a²) = −2 a da
+        let d = adu.component_mul(&a.re) * -2.0;
+        let extra = g.re.component_mul(&d);
+        match g.du.as_mut() {
+            Some(gdu) => *gdu += extra,
+            None => g.du = Some(extra),
+        }
+    }
+    g.re.component_mul_assign(&one_minus);
+}
+
+/// The forward pass of a network of `sizes` with parameters `params` + ε·`direction` (none: no
+/// direction) on the batch `x`, by matrix products (the batched twin of [`forward`]).
+fn forward_batch(sizes: &[usize], output_tanh: bool, params: &[f64], direction: Option<&[f64]>, x: DualBatch) -> BatchPass {
+    let layers = sizes.len() - 1;
+    let mut acts = Vec::with_capacity(sizes.len());
+    acts.push(x);
+    for l in 0..layers {
+        let (_, bo) = offsets(sizes, l);
+        let n_out = sizes[l + 1];
+        let input = &acts[l];
+        let wt = weights_t(sizes, params, l);
+        let mut re = &input.re * wt;
+        add_bias(&mut re, &params[bo..bo + n_out]);
+        let mut du = input.du.as_ref().map(|d| d * wt);
+        if let Some(v) = direction {
+            let mut dv = &input.re * weights_t(sizes, v, l);
+            add_bias(&mut dv, &v[bo..bo + n_out]);
+            du = Some(match du {
+                Some(d) => d + dv,
+                None => dv,
+            });
+        }
+        if l + 1 < layers || output_tanh {
+            re.apply(|z| *z = z.tanh());
+            if let Some(d) = du.as_mut() {
+                d.zip_apply(&re, |dz, a| *dz *= 1.0 - a * a);
+            }
+        }
+        acts.push(DualBatch { re, du });
+    }
+    BatchPass { acts }
+}
+
+impl BatchPass {
+    fn output(&self) -> &DualBatch {
+        self.acts.last().expect("a pass has its input at least")
+    }
+
+    /// Back-propagate `g` (d/doutput, one row per sample): add d/dparams summed over the batch
+    /// to `grads` (values, and derivatives along the direction) when given, and return d/dinput.
+    fn backward(&self, sizes: &[usize], output_tanh: bool, params: &[f64], direction: Option<&[f64]>, mut g: DualBatch, mut grads: Option<(&mut [f64], &mut [f64])>) -> DualBatch {
+        let layers = sizes.len() - 1;
+        if output_tanh {
+            times_tanh_derivative(&mut g, &self.acts[layers]);
+        }
+        for l in (0..layers).rev() {
+            let (wo, bo) = offsets(sizes, l);
+            let (n_in, n_out) = (sizes[l], sizes[l + 1]);
+            let a = &self.acts[l];
+            if let Some((gre, gdu)) = grads.as_mut() {
+                // dWᵀ = Aᵀ·G, laid out as Wᵀ column-major, i.e. W row-major. By `gemm` on an
+                // explicit transpose: nalgebra's `gemm_tr` takes dot products element by element
+                // and was 38 % of an ST-MADDPG run, where `gemm` goes to matrixmultiply's kernels.
+                let a_t = a.re.transpose();
+                DMatrixViewMut::from_slice(&mut gre[wo..wo + n_in * n_out], n_in, n_out).gemm(1.0, &a_t, &g.re, 1.0);
+                for (j, col) in g.re.column_iter().enumerate() {
+                    gre[bo + j] += col.sum();
+                }
+                let mut dw = DMatrixViewMut::from_slice(&mut gdu[wo..wo + n_in * n_out], n_in, n_out);
+                if let Some(adu) = &a.du {
+                    dw.gemm(1.0, &adu.transpose(), &g.re, 1.0);
+                }
+                if let Some(g_du) = &g.du {
+                    dw.gemm(1.0, &a_t, g_du, 1.0);
+                    for (j, col) in g_du.column_iter().enumerate() {
+                        gdu[bo + j] += col.sum();
+                    }
+                }
+            }
+            let w = weights_t(sizes, params, l);
+            let re = &g.re * w.transpose();
+            let mut du = g.du.as_ref().map(|d| d * w.transpose());
+            if let Some(v) = direction {
+                let dv = &g.re * weights_t(sizes, v, l).transpose();
+                du = Some(match du {
+                    Some(d) => d + dv,
+                    None => dv,
+                });
+            }
+            let mut g_in = DualBatch { re, du };
+            if l > 0 {
+                times_tanh_derivative(&mut g_in, &self.acts[l]);
+            }
+            g = g_in;
+        }
+        g
+    }
+}
+
+impl CriticGame {
+    /// (∇_θ1 J, ∇_θ2 J) and their derivatives along (`v1`, `v2`) (none: zero), by batched dual
+    /// passes: what [`CriticGame::gradients`] computes sample by sample, with matrix products.
+    /// (Profiled on ST-MADDPG in the game, the per-sample passes were 94 % of the run: 1.6 s per
+    /// update at a batch of 1024.)
+    #[allow(clippy::type_complexity)]
+    fn gradients_batched(&self, theta1: &[f64], theta2: &[f64], v1: Option<&[f64]>, v2: Option<&[f64]>) -> ((Vec<f64>, Vec<f64>), (Vec<f64>, Vec<f64>)) {
+        let (l, f, c) = (&self.leader, &self.follower, &self.critic);
+        let n = self.states.len().max(1);
+        let width = self.states.first().map_or(0, Vec::len);
+        let s = DMatrix::from_fn(self.states.len(), width, |i, j| self.states[i][j]);
+        let p1 = forward_batch(&l.sizes, l.output_tanh, theta1, v1, DualBatch { re: s.clone(), du: None });
+        let p2 = forward_batch(&f.sizes, f.output_tanh, theta2, v2, DualBatch { re: s.clone(), du: None });
+        let (a1, a2) = (p1.output(), p2.output());
+        let rows = s.nrows();
+        let (n1, n2) = (a1.re.ncols(), a2.re.ncols());
+        let mut x = DMatrix::zeros(rows, width + n1 + n2);
+        x.view_mut((0, 0), (rows, width)).copy_from(&s);
+        x.view_mut((0, width), (rows, n1)).copy_from(&a1.re);
+        x.view_mut((0, width + n1), (rows, n2)).copy_from(&a2.re);
+        let x_du = (a1.du.is_some() || a2.du.is_some()).then(|| {
+            let mut d = DMatrix::zeros(rows, width + n1 + n2);
+            if let Some(a) = &a1.du {
+                d.view_mut((0, width), (rows, n1)).copy_from(a);
+            }
+            if let Some(a) = &a2.du {
+                d.view_mut((0, width + n1), (rows, n2)).copy_from(a);
+            }
+            d
+        });
+        let q = forward_batch(&c.sizes, c.output_tanh, &c.params, None, DualBatch { re: x, du: x_du });
+        let d_in = q.backward(&c.sizes, c.output_tanh, &c.params, None, DualBatch { re: DMatrix::from_element(rows, 1, 1.0 / n as f64), du: None }, None);
+        let split = |m: &DMatrix<f64>, at: usize, w: usize| m.columns(at, w).into_owned();
+        let da1 = DualBatch { re: split(&d_in.re, width, n1), du: d_in.du.as_ref().map(|d| split(d, width, n1)) };
+        let da2 = DualBatch { re: split(&d_in.re, width + n1, n2), du: d_in.du.as_ref().map(|d| split(d, width + n1, n2)) };
+        let (mut g1, mut g1_du) = (vec![0.0; theta1.len()], vec![0.0; theta1.len()]);
+        let (mut g2, mut g2_du) = (vec![0.0; theta2.len()], vec![0.0; theta2.len()]);
+        p1.backward(&l.sizes, l.output_tanh, theta1, v1, da1, Some((&mut g1, &mut g1_du)));
+        p2.backward(&f.sizes, f.output_tanh, theta2, v2, da2, Some((&mut g2, &mut g2_du)));
+        ((g1, g1_du), (g2, g2_du))
+    }
+}
+
 impl StackelbergGame for CriticGame {
     fn leader_gradients(&self, theta1: &[f64], theta2: &[f64]) -> (Vec<f64>, Vec<f64>) {
-        self.gradients(theta1, theta2)
+        let ((g1, _), (g2, _)) = self.gradients_batched(theta1, theta2, None, None);
+        (g1, g2)
     }
 
     fn follower_gradient(&self, theta1: &[f64], theta2: &[f64]) -> Vec<f64> {
-        self.gradients(theta1, theta2).1
+        self.leader_gradients(theta1, theta2).1
     }
 
     fn follower_second_order(&self, theta1: &[f64], theta2: &[f64], v: &[f64]) -> (Vec<f64>, Vec<f64>) {
-        let t1: Vec<Dual> = theta1.iter().map(|&re| Dual { re, du: 0.0 }).collect();
-        let t2: Vec<Dual> = theta2.iter().zip(v).map(|(&re, &du)| Dual { re, du }).collect();
-        let (g1, g2) = self.gradients(&t1, &t2);
-        (g2.iter().map(|d| d.du).collect(), g1.iter().map(|d| d.du).collect())
+        let ((_, g1_du), (_, g2_du)) = self.gradients_batched(theta1, theta2, None, Some(v));
+        (g2_du, g1_du)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::SeedableRng;
+    use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
     #[test]
@@ -357,6 +537,37 @@ mod tests {
                 assert!((a - b).abs() < 1e-14, "{a} vs {b}");
             }
         }
+    }
+
+    #[test]
+    fn the_batched_passes_equal_the_per_sample_passes() {
+        let mut rng = ChaCha8Rng::seed_from_u64(17);
+        let leader = Mlp::new(&[4, 6, 5, 3], true, 1.0, &mut rng);
+        let follower = Mlp::new(&[4, 7, 2], true, 1.0, &mut rng);
+        let critic = Mlp::new(&[9, 8, 6, 1], false, 1.0, &mut rng);
+        let states = (0..11).map(|_| (0..4).map(|_| rng.random_range(-1.0..1.0)).collect()).collect();
+        let (t1, t2) = (leader.params.clone(), follower.params.clone());
+        let game = CriticGame { critic, leader, follower, states };
+        let v1: Vec<f64> = (0..t1.len()).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let v2: Vec<f64> = (0..t2.len()).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let d1: Vec<Dual> = t1.iter().zip(&v1).map(|(&re, &du)| Dual { re, du }).collect();
+        let d2: Vec<Dual> = t2.iter().zip(&v2).map(|(&re, &du)| Dual { re, du }).collect();
+        let (e1, e2) = game.gradients(&d1, &d2);
+        let ((g1, g1_du), (g2, g2_du)) = game.gradients_batched(&t1, &t2, Some(&v1), Some(&v2));
+        let same = |a: &[f64], b: Vec<f64>, what: &str| {
+            for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+                assert!((x - y).abs() < 1e-12 * (1.0 + y.abs()), "{what}[{i}]: batched {x}, per sample {y}");
+            }
+        };
+        same(&g1, e1.iter().map(|d| d.re).collect(), "∇θ1");
+        same(&g1_du, e1.iter().map(|d| d.du).collect(), "∇θ1 along v");
+        same(&g2, e2.iter().map(|d| d.re).collect(), "∇θ2");
+        same(&g2_du, e2.iter().map(|d| d.du).collect(), "∇θ2 along v");
+        // Without directions the derivatives are zero and the values the same.
+        let ((h1, h1_du), (h2, _)) = game.gradients_batched(&t1, &t2, None, None);
+        same(&h1, e1.iter().map(|d| d.re).collect(), "∇θ1, no direction");
+        same(&h2, e2.iter().map(|d| d.re).collect(), "∇θ2, no direction");
+        assert!(h1_du.iter().all(|&x| x == 0.0));
     }
 
     #[test]
