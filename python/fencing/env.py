@@ -95,8 +95,22 @@ class DefenderEnv(_GameEnv):
         self.attacker = attacker
 
 
+#: The bound the project's trainers put on an attacker's action, per entry, as a fraction of action
+#: v1's attacker scale: 0.025 m and 0.06 rad per tick at most (2.5 m/s, 6 rad/s). Multiply a
+#: policy's [-1, 1] output by it before stepping an ``AttackerEnv`` (see there).
+ATTACKER_GAIN = np.asarray(_fencing.ATTACKER_GAIN, dtype=np.float32)
+
+
 class AttackerEnv(_GameEnv):
-    """The person's side of the game against ``defender``."""
+    """The person's side of the game against ``defender``.
+
+    The action space is action v1's: [-1, 1] per entry, where 1 is 0.12 m and 0.6 rad per tick
+    (12 m/s, 60 rad/s), above any person so that the normalisation never limits a synthetic
+    player. Uniformly random actions at that scale fling the bat about: the tracker's filter
+    gates such a bat as an outlier, the robot's safe hold pauses the game, and a game paused for
+    10 s is aborted (``terminated``, with few ticks played). A learner should scale its output by
+    ``ATTACKER_GAIN`` (what ``fencing train`` and ``fencing stackelberg`` do).
+    """
 
     def __init__(self, defender: str = "heuristic"):
         super().__init__(_fencing.AttackerCore(defender))

@@ -371,5 +371,8 @@ fn _fencing(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add("OBSERVATION_LEN", OBSERVATION_V1_LEN)?;
     m.add("ACTION_LEN", ACTION_V1_LEN)?;
+    // The bound the project's trainers put on an attacker's action (fraction of action v1's
+    // attacker scale, per entry): see `fencing.env.AttackerEnv`.
+    m.add("ATTACKER_GAIN", fencing_runtime::train::ATTACKER_GAIN.to_vec())?;
     Ok(())
 }

@@ -99,3 +99,29 @@ def test_stepping_an_ended_game_is_an_error():
         _, _, terminated, _, _ = env.step(np.zeros(6, dtype=np.float32))
     with pytest.raises(RuntimeError, match="reset"):
         env.step(np.zeros(6, dtype=np.float32))
+
+
+def test_random_attacker_actions_need_the_trainers_bound():
+    """Uniform random actions at action v1's scale fling the bat: the game pauses and is aborted.
+    Scaled by ATTACKER_GAIN, the same draws play the whole round (what AttackerEnv's docstring
+    says)."""
+    from fencing.env import ATTACKER_GAIN
+
+    assert ATTACKER_GAIN.shape == (6,) and np.all((ATTACKER_GAIN > 0) & (ATTACKER_GAIN < 1))
+
+    def play(gain):
+        env = AttackerEnv("heuristic")
+        env.reset(seed=5)
+        rng = np.random.default_rng(5)
+        while True:
+            a = rng.uniform(-1.0, 1.0, 6).astype(np.float32) * gain
+            _, _, terminated, truncated, info = env.step(a)
+            if terminated or truncated:
+                return info["summary"]
+
+    raw = play(np.ones(6, dtype=np.float32))
+    assert raw["aborted"] and not raw["score"]["complete"], raw
+    assert raw["score"]["ticks"] < 2000
+    bounded = play(ATTACKER_GAIN)
+    assert bounded["aborted"] is None and bounded["score"]["complete"], bounded
+    assert bounded["score"]["ticks"] == 2000

@@ -39,7 +39,7 @@ use serde::{Deserialize, Serialize};
 use crate::controller::ACTION_DIM;
 use crate::env::{AttackerEnv, DuelEnv};
 use crate::game_loop::setup::{derive_seed, SimulationSettings};
-use crate::train::ATTACKER_GAIN;
+use crate::train::{write_atomic, ATTACKER_GAIN};
 
 /// The seven configurations of section 5.6: MADDPG ("normal"), and ST-MADDPG with the
 /// protector (la0) or the attacker (la1) leading at λ = 50, 500, 1000.
@@ -179,16 +179,6 @@ pub struct RunReport {
 
 fn io_error(path: &Path, e: impl std::fmt::Display) -> String {
     format!("{}: {e}", path.display())
-}
-
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    let tmp = path.with_extension("tmp");
-    {
-        let mut f = std::fs::File::create(&tmp).map_err(|e| io_error(&tmp, e))?;
-        f.write_all(bytes).map_err(|e| io_error(&tmp, e))?;
-        f.sync_all().map_err(|e| io_error(&tmp, e))?;
-    }
-    std::fs::rename(&tmp, path).map_err(|e| io_error(path, e))
 }
 
 fn entered(was: &mut bool, now: bool) -> u32 {

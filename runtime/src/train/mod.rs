@@ -247,11 +247,17 @@ fn io_error(path: &Path, e: impl std::fmt::Display) -> String {
 /// Write `value` as JSON to `path` atomically (a temporary file renamed over it), so that a
 /// kill mid-write leaves the previous checkpoint whole.
 fn write_json_atomic<T: Serialize>(path: &Path, value: &T) -> Result<(), String> {
-    let tmp = path.with_extension("json.tmp");
-    let bytes = serde_json::to_vec(value).map_err(|e| io_error(path, e))?;
+    write_atomic(path, &serde_json::to_vec(value).map_err(|e| io_error(path, e))?)
+}
+
+/// Write `bytes` to `path` atomically: a temporary file beside it, synced, renamed over it.
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = std::path::PathBuf::from(tmp);
     {
         let mut f = std::fs::File::create(&tmp).map_err(|e| io_error(&tmp, e))?;
-        f.write_all(&bytes).map_err(|e| io_error(&tmp, e))?;
+        f.write_all(bytes).map_err(|e| io_error(&tmp, e))?;
         f.sync_all().map_err(|e| io_error(&tmp, e))?;
     }
     std::fs::rename(&tmp, path).map_err(|e| io_error(path, e))
