@@ -23,14 +23,19 @@
 //! - [`evaluate`]: the trained attacker in games against the heuristic protector, with its
 //!   aggressiveness (strikes on the target per game: the chapter's Fig. 4.1's axes).
 //!
-//! Not here yet: the pre-training by two rounds of best response (5.6.2), the attacker's own arm
-//! (this attacker moves the bat by action v1, as the synthetic players do), the figures.
+//! - [`pretrain`]: the seed's pre-training (5.6.2), two rounds of best responses (each agent
+//!   learning alone in turn, its opponent held), each a run folder; [`RunConfig::coevolution`]
+//!   then starts the seven configurations from its last round with the seed's co-evolution
+//!   numbers (5.6.3).
+//!
+//! Not here yet: the attacker's own arm (this attacker moves the bat by action v1, as the
+//! synthetic players do), the experiment's runs and figures.
 
 use std::io::Write;
 use std::path::Path;
 
 use fencing_policies::{Role, OBSERVATION_V1_LEN};
-use fencing_training::maddpg::{ActorUpdate, Leader, Maddpg, MaddpgConfig, ReplayBuffer, Transition, Widths};
+use fencing_training::maddpg::{ActorUpdate, Agent, Maddpg, MaddpgConfig, ReplayBuffer, Transition, Widths};
 use fencing_training::{GaussianPolicy, Mlp};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -50,14 +55,17 @@ pub const WIDTHS: Widths = Widths { state: OBSERVATION_V1_LEN, protector_action:
 
 /// The actor update a configuration names, with `cg_iterations` of conjugate gradient.
 pub fn actor_update(configuration: &str, cg_iterations: usize) -> Result<ActorUpdate, String> {
-    if configuration == "normal" {
-        return Ok(ActorUpdate::Simultaneous);
+    match configuration {
+        "normal" => return Ok(ActorUpdate::Simultaneous),
+        "br-protector" => return Ok(ActorUpdate::BestResponse { learner: Agent::Protector }),
+        "br-attacker" => return Ok(ActorUpdate::BestResponse { learner: Agent::Attacker }),
+        _ => {}
     }
     let bad = || format!("configuration `{configuration}`: must be one of {}", CONFIGURATIONS.join(", "));
     let (who, lambda) = configuration.split_once('-').ok_or_else(bad)?;
     let leader = match who {
-        "la0" => Leader::Protector,
-        "la1" => Leader::Attacker,
+        "la0" => Agent::Protector,
+        "la1" => Agent::Attacker,
         _ => return Err(bad()),
     };
     let lambda: f64 = lambda.parse().map_err(|_| bad())?;
@@ -95,6 +103,10 @@ pub struct RunConfig {
     pub cg_iterations: usize,
     /// Games between checkpoints.
     pub checkpoint_every: u32,
+    /// A run folder whose networks this run starts from (a pre-training's last round), with
+    /// fresh optimisers; none: fresh networks.
+    #[serde(default)]
+    pub init: Option<std::path::PathBuf>,
 }
 
 impl RunConfig {
@@ -113,7 +125,31 @@ impl RunConfig {
             learning_rate: 8e-4,
             cg_iterations: 5,
             checkpoint_every: 10,
+            init: None,
         }
+    }
+
+    /// The seed's co-evolution (5.6.3) from the pre-trained pair in `init`: no random phase,
+    /// step size 8·10⁻⁵, batches of 1024.
+    pub fn coevolution(configuration: &str, seed: u64, init: &Path) -> Self {
+        Self { random_steps: 0, learning_rate: 8e-5, init: Some(init.to_path_buf()), ..Self::full(configuration, seed) }
+    }
+
+    /// One best-response round of the seed's pre-training (5.6.2): `learner` alone learns,
+    /// beginning with 10⁴ uniformly random ticks, step size 8·10⁻⁴, batches of 100, for `games`
+    /// games (the seed does not say how long; ours).
+    pub fn best_response(learner: Agent, seed: u64, games: u32, init: Option<&Path>) -> Self {
+        let configuration = match learner {
+            Agent::Protector => "br-protector",
+            Agent::Attacker => "br-attacker",
+        };
+        Self { games, batch: 100, learning_rate: 8e-4, init: init.map(Path::to_path_buf), ..Self::full(configuration, seed) }
+    }
+
+    /// The same with the smoke preset's sizes (CI).
+    pub fn smoke_sized(self) -> Self {
+        let smoke = Self::smoke(&self.configuration, self.seed);
+        Self { random_steps: smoke.random_steps.min(self.random_steps), batch: smoke.batch, update_every: smoke.update_every, buffer_capacity: smoke.buffer_capacity, hidden: smoke.hidden, checkpoint_every: 1, ..self }
     }
 
     /// What CI runs: two games, small networks and batches (seconds).
@@ -262,8 +298,19 @@ pub fn train(config: &RunConfig, settings: &SimulationSettings, dir: &Path, mut 
             (c.learner, buffer, c.games_done, c.steps)
         }
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(config.seed, 1));
-            (Maddpg::new(WIDTHS, &config.hidden, maddpg, &mut rng), ReplayBuffer::new(WIDTHS, config.buffer_capacity), 0, 0)
+            let learner = match &config.init {
+                Some(from) => {
+                    let path = from.join("checkpoint.json");
+                    let bytes = std::fs::read(&path).map_err(|e| io_error(&path, e))?;
+                    let c: Checkpoint = serde_json::from_slice(&bytes).map_err(|e| format!("{}: not a readable checkpoint ({e})", path.display()))?;
+                    if c.config.hidden != config.hidden {
+                        return Err(format!("{}: its networks' hidden layers are {:?}, this run's {:?}", path.display(), c.config.hidden, config.hidden));
+                    }
+                    c.learner.restarted(maddpg)
+                }
+                None => Maddpg::new(WIDTHS, &config.hidden, maddpg, &mut ChaCha8Rng::seed_from_u64(derive_seed(config.seed, 1))),
+            };
+            (learner, ReplayBuffer::new(WIDTHS, config.buffer_capacity), 0, 0)
         }
         Err(e) => return Err(io_error(&checkpoint_path, e)),
     };
@@ -343,6 +390,29 @@ pub fn train(config: &RunConfig, settings: &SimulationSettings, dir: &Path, mut 
         }
     }
     Ok(RunReport { games: games_done, steps, updates: learner.updates(), played_now })
+}
+
+/// The rounds of the seed's pre-training (5.6.2): two rounds of best responses, the attacker's
+/// first in each (ours: a protector's best response to a random attacker would learn nothing of
+/// attacks). Each is a run folder under the pre-training's.
+pub const PRETRAINING: [(&str, Agent); 4] = [("1-attacker", Agent::Attacker), ("1-protector", Agent::Protector), ("2-attacker", Agent::Attacker), ("2-protector", Agent::Protector)];
+
+/// The seed's pre-training in `dir`: the [`PRETRAINING`] rounds of `games` games each, every
+/// round starting from the one before; resumable round by round (each is a [`train`] run).
+/// Returns the last round's folder: the pre-trained pair that `RunConfig::coevolution` starts
+/// from.
+pub fn pretrain(seed: u64, games: u32, smoke: bool, settings: &SimulationSettings, dir: &Path, mut progress: impl FnMut(&str, Progress<'_>)) -> Result<std::path::PathBuf, String> {
+    let mut previous: Option<std::path::PathBuf> = None;
+    for (name, learner) in PRETRAINING {
+        let mut config = RunConfig::best_response(learner, seed, games, previous.as_deref());
+        if smoke {
+            config = config.smoke_sized();
+        }
+        let round = dir.join(name);
+        train(&config, settings, &round, |p| progress(name, p))?;
+        previous = Some(round);
+    }
+    Ok(previous.expect("the pre-training has rounds"))
 }
 
 /// An attacker's games against one protector.

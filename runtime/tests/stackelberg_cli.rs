@@ -85,3 +85,32 @@ fn a_configuration_that_is_not_one_is_refused() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("la0-x"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_pretraining_holds_each_rounds_other_agent_and_the_coevolution_starts_from_it() {
+    let root = std::env::temp_dir().join(format!("fencing-stackelberg-pre-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let pre = root.join("pre");
+    let out = ok(&fencing(&["stackelberg", "pretrain", "--preset", "smoke", "--games", "1", "--seed", "6", "--out", pre.to_str().unwrap()]));
+    assert!(out.contains("2-protector"), "{out}");
+    let learner = |round: &str| -> serde_json::Value { serde_json::from_slice::<serde_json::Value>(&std::fs::read(pre.join(round).join("checkpoint.json")).unwrap()).unwrap()["learner"].clone() };
+    let rounds = ["1-attacker", "1-protector", "2-attacker", "2-protector"];
+    for pair in rounds.windows(2) {
+        let (before, after) = (learner(pair[0]), learner(pair[1]));
+        let learns = if pair[1].ends_with("attacker") { "attacker" } else { "protector" };
+        let held = if learns == "attacker" { "protector" } else { "attacker" };
+        assert_eq!(before[held], after[held], "{}: the {held} is held", pair[1]);
+        assert_ne!(before[learns], after[learns], "{}: the {learns} learns", pair[1]);
+    }
+    let config: serde_json::Value = serde_json::from_slice(&std::fs::read(pre.join("1-protector").join("config.json")).unwrap()).unwrap();
+    assert_eq!(config["batch"], 32, "the smoke preset's batch (full: the seed's 100)");
+    assert_eq!(config["configuration"], "br-protector");
+
+    let co = root.join("co");
+    let from = pre.join("2-protector");
+    ok(&fencing(&["stackelberg", "train", "--preset", "smoke", "--configuration", "la0-500", "--from", from.to_str().unwrap(), "--out", co.to_str().unwrap()]));
+    let config: serde_json::Value = serde_json::from_slice(&std::fs::read(co.join("config.json")).unwrap()).unwrap();
+    assert_eq!((config["random_steps"].as_u64(), config["learning_rate"].as_f64()), (Some(0), Some(8e-5)), "the seed's co-evolution: {config}");
+    assert_eq!(std::fs::read_to_string(co.join("games.jsonl")).unwrap().lines().count(), 2);
+    let _ = std::fs::remove_dir_all(&root);
+}

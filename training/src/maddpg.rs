@@ -32,10 +32,10 @@ use crate::adam::{clip_global_norm, Adam};
 use crate::mlp::{BatchCache, Mlp};
 use crate::stackelberg::{leader_total_derivative, CriticGame, StackelbergGame};
 
-/// Which agent leads a Stackelberg update.
+/// One of the two agents (who leads a Stackelberg update, who learns in a best response).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Leader {
+pub enum Agent {
     /// The protector (the robot's side; the seed's LA0).
     Protector,
     /// The attacker (the seed's LA1).
@@ -51,11 +51,17 @@ pub enum ActorUpdate {
     /// The leader by the total derivative (eq. 5.4), the follower by its own gradient.
     Stackelberg {
         /// Who leads.
-        leader: Leader,
+        leader: Agent,
         /// The implicit-map regularisation λ (the seed: 50, 500, 1000).
         lambda: f64,
         /// Conjugate-gradient iterations (the seed: 5).
         cg_iterations: usize,
+    },
+    /// One agent by its own gradient, the other held fixed: a best-response round of the seed's
+    /// pre-training (5.6.2). The critic learns as always.
+    BestResponse {
+        /// Who learns.
+        learner: Agent,
     },
 }
 
@@ -486,6 +492,20 @@ impl Maddpg {
         }
     }
 
+    /// The same networks (and target networks) under another configuration, with fresh
+    /// optimisers and no updates counted: the next stage of a pre-training, or the co-evolution
+    /// from a pre-trained pair.
+    pub fn restarted(&self, config: MaddpgConfig) -> Self {
+        Self {
+            config,
+            protector_adam: Adam::new(self.protector.params.len(), config.actor_learning_rate),
+            attacker_adam: Adam::new(self.attacker.params.len(), config.actor_learning_rate),
+            critic_adam: Adam::new(self.critic.params.len(), config.critic_learning_rate),
+            updates: 0,
+            ..self.clone()
+        }
+    }
+
     /// Updates made.
     pub fn updates(&self) -> u64 {
         self.updates
@@ -581,8 +601,16 @@ impl Maddpg {
                 let (gp, ga) = game.leader_gradients(&self.protector.params, &self.attacker.params);
                 (gp, ga.iter().map(|g| -g).collect::<Vec<_>>(), 0.0, 0.0)
             }
+            ActorUpdate::BestResponse { learner } => {
+                let (gp, ga) = game.leader_gradients(&self.protector.params, &self.attacker.params);
+                let (np, na) = (gp.len(), ga.len());
+                match learner {
+                    Agent::Protector => (gp, vec![0.0; na], 0.0, 0.0),
+                    Agent::Attacker => (vec![0.0; np], ga.iter().map(|g| -g).collect(), 0.0, 0.0),
+                }
+            }
             ActorUpdate::Stackelberg {
-                leader: Leader::Protector,
+                leader: Agent::Protector,
                 lambda,
                 cg_iterations,
             } => {
@@ -602,7 +630,7 @@ impl Maddpg {
                 )
             }
             ActorUpdate::Stackelberg {
-                leader: Leader::Attacker,
+                leader: Agent::Attacker,
                 lambda,
                 cg_iterations,
             } => {
@@ -637,8 +665,18 @@ impl Maddpg {
         }
         clip_global_norm(&mut dp, self.config.max_grad_norm);
         clip_global_norm(&mut da, self.config.max_grad_norm);
-        self.protector_adam.step(&mut self.protector.params, &dp);
-        self.attacker_adam.step(&mut self.attacker.params, &da);
+        // The agent held fixed in a best response takes no step at all (Adam's momentum would
+        // move it on a zero gradient).
+        let only = match self.config.actor_update {
+            ActorUpdate::BestResponse { learner } => Some(learner),
+            _ => None,
+        };
+        if only != Some(Agent::Attacker) {
+            self.protector_adam.step(&mut self.protector.params, &dp);
+        }
+        if only != Some(Agent::Protector) {
+            self.attacker_adam.step(&mut self.attacker.params, &da);
+        }
 
         let tau = self.config.tau;
         polyak(&mut self.target_protector, &self.protector, tau);

@@ -3,7 +3,7 @@
 //! known: both actors must reach it, by simultaneous updates and with either agent leading.
 
 use fencing_training::maddpg::{
-    leader_view, polyak, ActorUpdate, Batch, Leader, Maddpg, MaddpgConfig, MaddpgError,
+    leader_view, polyak, ActorUpdate, Batch, Agent, Maddpg, MaddpgConfig, MaddpgError,
     ReplayBuffer, Transition, Widths,
 };
 use fencing_training::Mlp;
@@ -221,7 +221,7 @@ fn maddpg_reaches_the_saddle_of_a_zero_sum_game_with_either_update() {
         (
             "protector leads",
             ActorUpdate::Stackelberg {
-                leader: Leader::Protector,
+                leader: Agent::Protector,
                 lambda: 50.0,
                 cg_iterations: 5,
             },
@@ -229,7 +229,7 @@ fn maddpg_reaches_the_saddle_of_a_zero_sum_game_with_either_update() {
         (
             "attacker leads",
             ActorUpdate::Stackelberg {
-                leader: Leader::Attacker,
+                leader: Agent::Attacker,
                 lambda: 50.0,
                 cg_iterations: 5,
             },
@@ -270,4 +270,24 @@ fn the_buffer_round_trips_through_its_bytes_and_a_damaged_file_is_refused() {
         }
     }
     assert!(matches!(ReplayBuffer::from_bytes(b"not a buffer at all, not even close to one......................"), Err(MaddpgError::Bytes(_))));
+}
+
+#[test]
+fn a_best_response_moves_only_its_learner_and_restarting_keeps_the_networks() {
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let batch = random_batch(16, &mut rng);
+    for learner in [Agent::Protector, Agent::Attacker] {
+        let config = MaddpgConfig { actor_update: ActorUpdate::BestResponse { learner }, ..MaddpgConfig::default() };
+        let fresh = Maddpg::new(W, &[8], MaddpgConfig::default(), &mut rng);
+        let mut m = fresh.restarted(config);
+        assert_eq!((&m.protector, &m.attacker, &m.critic, m.targets()), (&fresh.protector, &fresh.attacker, &fresh.critic, fresh.targets()));
+        for _ in 0..5 {
+            m.update(&batch);
+        }
+        let (p_moved, a_moved) = (m.protector != fresh.protector, m.attacker != fresh.attacker);
+        assert_eq!((p_moved, a_moved), (learner == Agent::Protector, learner == Agent::Attacker), "{learner:?} learns, the other is held");
+        assert_ne!(m.critic, fresh.critic, "the critic learns in every round");
+        assert_eq!(m.updates(), 5);
+        assert_eq!(m.restarted(MaddpgConfig::default()).updates(), 0);
+    }
 }

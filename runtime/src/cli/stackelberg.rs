@@ -7,7 +7,7 @@ use clap::Subcommand;
 use fencing_policies::Role;
 use fencing_runtime::config;
 use fencing_runtime::game_loop::setup::SimulationSettings;
-use fencing_runtime::stackelberg::{evaluate, export, load_actors, train, Progress, RunConfig, CONFIGURATIONS};
+use fencing_runtime::stackelberg::{evaluate, export, load_actors, pretrain, train, Progress, RunConfig, CONFIGURATIONS, PRETRAINING};
 
 // The arguments of `fencing stackelberg`.
 #[derive(clap::Args)]
@@ -18,6 +18,23 @@ pub struct Args {
 
 #[derive(Subcommand)]
 enum StackelbergCommand {
+    /// The seed's pre-training (5.6.2): two rounds of best responses, each agent learning alone
+    /// in turn, each beginning with 10⁴ random ticks; one run folder per round under --out
+    /// (resumes what --out holds). `train --from OUT/2-protector` co-evolves from the result.
+    Pretrain {
+        /// The run's seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// `full` or `smoke` (small networks and batches, 500 random ticks: CI).
+        #[arg(long, default_value = "full")]
+        preset: String,
+        /// Games per round (ours; the seed does not say).
+        #[arg(long, default_value_t = 20)]
+        games: u32,
+        /// The pre-training's folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Co-evolve a protector and an attacker by one configuration (resumes what --out holds).
     Train {
         /// normal, la0-50, la0-500, la0-1000, la1-50, la1-500 or la1-1000 (la0: the protector
@@ -33,6 +50,10 @@ enum StackelbergCommand {
         /// Games (default: the preset's); a later call with more games goes on.
         #[arg(long)]
         games: Option<u32>,
+        /// Start from this run's networks (a pre-training's last round): the seed's co-evolution
+        /// (no random phase, step size 8·10⁻⁵). Without it, fresh networks at 8·10⁻⁴.
+        #[arg(long)]
+        from: Option<PathBuf>,
         /// The run folder.
         #[arg(long)]
         out: PathBuf,
@@ -80,14 +101,33 @@ fn settings() -> Result<SimulationSettings, String> {
 
 pub fn run(args: Args) -> Result<(), String> {
     match args.command {
-        StackelbergCommand::Train { configuration, seed, preset, games, out, json } => {
+        StackelbergCommand::Pretrain { seed, preset, games, out } => {
+            let smoke = match preset.as_str() {
+                "full" => false,
+                "smoke" => true,
+                other => return Err(format!("--preset {other}: must be full or smoke")),
+            };
+            let bar = fencing_runtime::progress::Progress::new("pre-training", "games", u64::from(games) * PRETRAINING.len() as u64, fencing_runtime::progress::Display::for_command(false));
+            let last = pretrain(seed, games, smoke, &settings()?, &out, |round, p| match p {
+                Progress::Game { record: r, resumed } => {
+                    bar.inc(1);
+                    tracing::info!(target: "fencing", "round {round} game {:>3}{}: attacker {:>6}, strikes {:>3}, updates {:>6}", r.game, if resumed { " (on record)" } else { "" }, r.attacker_score, r.strikes, r.updates);
+                }
+            })?;
+            bar.finish();
+            println!("pre-trained pair: {}", last.display());
+            Ok(())
+        }
+        StackelbergCommand::Train { configuration, seed, preset, games, from, out, json } => {
             if !CONFIGURATIONS.contains(&configuration.as_str()) && !configuration.starts_with("la") {
                 return Err(format!("--configuration {configuration}: must be one of {}", CONFIGURATIONS.join(", ")));
             }
-            let mut config = match preset.as_str() {
-                "full" => RunConfig::full(&configuration, seed),
-                "smoke" => RunConfig::smoke(&configuration, seed),
-                other => return Err(format!("--preset {other}: must be full or smoke")),
+            let mut config = match (preset.as_str(), &from) {
+                ("full", None) => RunConfig::full(&configuration, seed),
+                ("smoke", None) => RunConfig::smoke(&configuration, seed),
+                ("full", Some(from)) => RunConfig::coevolution(&configuration, seed, from),
+                ("smoke", Some(from)) => RunConfig { games: 2, ..RunConfig::coevolution(&configuration, seed, from).smoke_sized() },
+                (other, _) => return Err(format!("--preset {other}: must be full or smoke")),
             };
             if let Some(g) = games {
                 config.games = g;
