@@ -403,8 +403,10 @@ pub const PRETRAINING: [(&str, Agent); 4] = [("1-attacker", Agent::Attacker), ("
 /// from.
 pub fn pretrain(seed: u64, games: u32, smoke: bool, settings: &SimulationSettings, dir: &Path, mut progress: impl FnMut(&str, Progress<'_>)) -> Result<std::path::PathBuf, String> {
     let mut previous: Option<std::path::PathBuf> = None;
-    for (name, learner) in PRETRAINING {
-        let mut config = RunConfig::best_response(learner, seed, games, previous.as_deref());
+    for (k, (name, learner)) in PRETRAINING.into_iter().enumerate() {
+        // A seed of its own per round: with the pre-training's seed in every round, each round
+        // replayed the same random phase in the same games.
+        let mut config = RunConfig::best_response(learner, derive_seed(seed, 500 + k as u64), games, previous.as_deref());
         if smoke {
             config = config.smoke_sized();
         }
