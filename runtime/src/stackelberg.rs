@@ -22,7 +22,6 @@
 //!   test compares them).
 //! - [`evaluate`]: the trained attacker in games against the heuristic protector, with its
 //!   aggressiveness (strikes on the target per game: the chapter's Fig. 4.1's axes).
-//!
 //! - [`pretrain`]: the seed's pre-training (5.6.2), two rounds of best responses (each agent
 //!   learning alone in turn, its opponent held), each a run folder; [`RunConfig::coevolution`]
 //!   then starts the seven configurations from its last round with the seed's co-evolution
@@ -44,7 +43,7 @@ use serde::{Deserialize, Serialize};
 use crate::controller::ACTION_DIM;
 use crate::env::{AttackerEnv, DuelEnv};
 use crate::game_loop::setup::{derive_seed, SimulationSettings};
-use crate::train::{write_atomic, ATTACKER_GAIN};
+use crate::train::{io_error, read_json, write_atomic, write_json_atomic, ATTACKER_GAIN};
 
 /// The seven configurations of section 5.6: MADDPG ("normal"), and ST-MADDPG with the
 /// protector (la0) or the attacker (la1) leading at λ = 50, 500, 1000.
@@ -213,10 +212,6 @@ pub struct RunReport {
     pub played_now: u32,
 }
 
-fn io_error(path: &Path, e: impl std::fmt::Display) -> String {
-    format!("{}: {e}", path.display())
-}
-
 fn entered(was: &mut bool, now: bool) -> u32 {
     let n = u32::from(now && !*was);
     *was = now;
@@ -260,12 +255,16 @@ pub enum Progress<'a> {
     },
 }
 
+/// A run folder's checkpoint, which must be there.
+fn checkpoint_of(dir: &Path) -> Result<Checkpoint, String> {
+    let path = dir.join("checkpoint.json");
+    read_json(&path)?.ok_or_else(|| format!("{}: no checkpoint (a run folder of `fencing stackelberg train` or `pretrain`)", path.display()))
+}
+
 /// The checkpoint's networks, read back from a run folder: (the protector's actor, the
 /// attacker's actor, the run's configuration).
 pub fn load_actors(dir: &Path) -> Result<(Mlp, Mlp, RunConfig), String> {
-    let path = dir.join("checkpoint.json");
-    let bytes = std::fs::read(&path).map_err(|e| io_error(&path, e))?;
-    let c: Checkpoint = serde_json::from_slice(&bytes).map_err(|e| format!("{}: not a readable checkpoint ({e})", path.display()))?;
+    let c = checkpoint_of(dir)?;
     Ok((c.learner.protector, c.learner.attacker, c.config))
 }
 
@@ -275,36 +274,28 @@ pub fn train(config: &RunConfig, settings: &SimulationSettings, dir: &Path, mut 
     let maddpg = config.maddpg()?;
     std::fs::create_dir_all(dir).map_err(|e| io_error(dir, e))?;
     let config_path = dir.join("config.json");
-    match std::fs::read(&config_path) {
-        Ok(bytes) => {
-            let on_record: RunConfig = serde_json::from_slice(&bytes).map_err(|e| format!("{}: not a run's configuration ({e})", config_path.display()))?;
-            if on_record.identity() != config.identity() {
-                return Err(format!("{}: the folder holds another run ({} seed {}); use another --out", config_path.display(), on_record.configuration, on_record.seed));
-            }
+    if let Some(on_record) = read_json::<RunConfig>(&config_path)? {
+        if on_record.identity() != config.identity() {
+            return Err(format!("{}: the folder holds another run ({} seed {}); use another --out", config_path.display(), on_record.configuration, on_record.seed));
         }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-        Err(e) => return Err(io_error(&config_path, e)),
     }
-    write_atomic(&config_path, &serde_json::to_vec_pretty(config).map_err(|e| e.to_string())?)?;
+    write_json_atomic(&config_path, config)?;
 
     let checkpoint_path = dir.join("checkpoint.json");
     let buffer_path = dir.join("buffer.bin");
     let games_path = dir.join("games.jsonl");
-    let (mut learner, mut buffer, mut games_done, mut steps) = match std::fs::read(&checkpoint_path) {
-        Ok(bytes) => {
-            let c: Checkpoint = serde_json::from_slice(&bytes).map_err(|e| format!("{}: not a readable checkpoint ({e}); delete it to start again", checkpoint_path.display()))?;
+    let (mut learner, mut buffer, mut games_done, mut steps) = match read_json::<Checkpoint>(&checkpoint_path)? {
+        Some(c) => {
             let raw = std::fs::read(&buffer_path).map_err(|e| io_error(&buffer_path, e))?;
             let buffer = ReplayBuffer::from_bytes(&raw).map_err(|e| format!("{}: {e}", buffer_path.display()))?;
             (c.learner, buffer, c.games_done, c.steps)
         }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+        None => {
             let learner = match &config.init {
                 Some(from) => {
-                    let path = from.join("checkpoint.json");
-                    let bytes = std::fs::read(&path).map_err(|e| io_error(&path, e))?;
-                    let c: Checkpoint = serde_json::from_slice(&bytes).map_err(|e| format!("{}: not a readable checkpoint ({e})", path.display()))?;
+                    let c = checkpoint_of(from)?;
                     if c.config.hidden != config.hidden {
-                        return Err(format!("{}: its networks' hidden layers are {:?}, this run's {:?}", path.display(), c.config.hidden, config.hidden));
+                        return Err(format!("{}: its networks' hidden layers are {:?}, this run's {:?}", from.display(), c.config.hidden, config.hidden));
                     }
                     c.learner.restarted(maddpg)
                 }
@@ -312,7 +303,6 @@ pub fn train(config: &RunConfig, settings: &SimulationSettings, dir: &Path, mut 
             };
             (learner, ReplayBuffer::new(WIDTHS, config.buffer_capacity), 0, 0)
         }
-        Err(e) => return Err(io_error(&checkpoint_path, e)),
     };
     // Games on record beyond the checkpoint are played again (their lines replaced): the record
     // keeps exactly the checkpoint's games.
@@ -385,7 +375,7 @@ pub fn train(config: &RunConfig, settings: &SimulationSettings, dir: &Path, mut 
             // The buffer first: a checkpoint never names a buffer older than itself.
             write_atomic(&buffer_path, &buffer.to_bytes())?;
             let c = Checkpoint { config: config.clone(), games_done, steps, learner };
-            write_atomic(&checkpoint_path, &serde_json::to_vec(&c).map_err(|e| e.to_string())?)?;
+            write_json_atomic(&checkpoint_path, &c)?;
             learner = c.learner;
         }
     }

@@ -21,7 +21,8 @@
 //! serves both configurations (LA0 and LA1 in the seed).
 //!
 //! This is the learning arithmetic only. Playing the games that fill the buffer is the runtime's
-//! (as PPO's rollouts are). Nothing here allocates per tick: it runs between games.
+//! (as PPO's rollouts are). It allocates: it serves training games, never the 100 Hz loop of a
+//! game played against a person.
 
 use nalgebra::DMatrix;
 use rand::Rng;
@@ -29,7 +30,7 @@ use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
 use crate::adam::{clip_global_norm, Adam};
-use crate::mlp::{BatchCache, Mlp};
+use crate::mlp::{hstack, BatchCache, Mlp};
 use crate::stackelberg::{leader_total_derivative, CriticGame, StackelbergGame};
 
 /// One of the two agents (who leads a Stackelberg update, who learns in a best response).
@@ -361,18 +362,6 @@ fn copy_row(m: &mut DMatrix<f64>, i: usize, v: &[f64]) {
     for (j, x) in v.iter().enumerate() {
         m[(i, j)] = *x;
     }
-}
-
-fn hstack(parts: &[&DMatrix<f64>]) -> DMatrix<f64> {
-    let rows = parts[0].nrows();
-    let cols = parts.iter().map(|p| p.ncols()).sum();
-    let mut m = DMatrix::zeros(rows, cols);
-    let mut c = 0;
-    for p in parts {
-        m.view_mut((0, c), (rows, p.ncols())).copy_from(*p);
-        c += p.ncols();
-    }
-    m
 }
 
 /// The critic as the leader's [`CriticGame`] needs it when the attacker leads: input

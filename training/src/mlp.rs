@@ -158,6 +158,19 @@ impl Mlp {
     }
 }
 
+/// The matrices side by side (every one with the rows of the first).
+pub(crate) fn hstack(parts: &[&DMatrix<f64>]) -> DMatrix<f64> {
+    let rows = parts[0].nrows();
+    let cols = parts.iter().map(|p| p.ncols()).sum();
+    let mut m = DMatrix::zeros(rows, cols);
+    let mut c = 0;
+    for p in parts {
+        m.view_mut((0, c), (rows, p.ncols())).copy_from(*p);
+        c += p.ncols();
+    }
+    m
+}
+
 /// The activations of a forward pass over a batch (one row per sample), for the backward pass.
 #[derive(Debug, Clone, Default)]
 pub struct BatchCache {

@@ -23,7 +23,7 @@ use std::ops::{Add, AddAssign, Mul, Neg, Sub};
 
 use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut};
 
-use crate::mlp::Mlp;
+use crate::mlp::{hstack, Mlp};
 
 /// What the passes compute in: `f64`, or [`Dual`] for directional derivatives.
 pub trait Scalar: Copy + Default + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Neg<Output = Self> + AddAssign {
@@ -468,19 +468,11 @@ impl CriticGame {
         let (a1, a2) = (p1.output(), p2.output());
         let rows = s.nrows();
         let (n1, n2) = (a1.re.ncols(), a2.re.ncols());
-        let mut x = DMatrix::zeros(rows, width + n1 + n2);
-        x.view_mut((0, 0), (rows, width)).copy_from(&s);
-        x.view_mut((0, width), (rows, n1)).copy_from(&a1.re);
-        x.view_mut((0, width + n1), (rows, n2)).copy_from(&a2.re);
+        let x = hstack(&[&s, &a1.re, &a2.re]);
         let x_du = (a1.du.is_some() || a2.du.is_some()).then(|| {
-            let mut d = DMatrix::zeros(rows, width + n1 + n2);
-            if let Some(a) = &a1.du {
-                d.view_mut((0, width), (rows, n1)).copy_from(a);
-            }
-            if let Some(a) = &a2.du {
-                d.view_mut((0, width + n1), (rows, n2)).copy_from(a);
-            }
-            d
+            let zero = |w: usize| DMatrix::zeros(rows, w);
+            let (d1, d2) = (a1.du.clone().unwrap_or_else(|| zero(n1)), a2.du.clone().unwrap_or_else(|| zero(n2)));
+            hstack(&[&zero(width), &d1, &d2])
         });
         let q = forward_batch(&c.sizes, c.output_tanh, &c.params, None, DualBatch { re: x, du: x_du });
         let d_in = q.backward(&c.sizes, c.output_tanh, &c.params, None, DualBatch { re: DMatrix::from_element(rows, 1, 1.0 / n as f64), du: None }, None);

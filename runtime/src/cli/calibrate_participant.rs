@@ -3,8 +3,6 @@
 
 use std::path::PathBuf;
 
-use fencing_runtime::config;
-use fencing_runtime::game_loop::setup::SimulationSettings;
 use fencing_runtime::participant_calibration::{calibrate_participant, ParticipantCalibrationConfig};
 use fencing_study::session::ParticipantPopulation;
 use fencing_study::synthetic::calibration::ParticipantFigures;
@@ -72,9 +70,7 @@ pub fn run(args: Args) -> Result<(), String> {
         Some(path) => ParticipantPopulation::load(path).map_err(|e| e.to_string())?,
         None => ParticipantPopulation::default(),
     };
-    let arena = config::load_arena(None).map_err(|e| e.to_string())?;
-    let rules = config::load_rules(None).map_err(|e| e.to_string())?;
-    let settings = SimulationSettings::new(arena, rules);
+    let settings = super::default_settings()?;
     let (report, fitted) = calibrate_participant(&config, &start, &settings, &args.out, &|m| tracing::info!(target: "fencing", "{m}"))?;
     let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
     let report_path = args.out.join("calibration.json");

@@ -3,8 +3,6 @@
 use std::path::PathBuf;
 
 use fencing_runtime::calibration::{calibrate, CalibrationConfig, CalibrationReport, Progress, StudyStats};
-use fencing_runtime::config;
-use fencing_runtime::game_loop::setup::SimulationSettings;
 
 // The arguments of `fencing calibrate-person`.
 #[derive(clap::Args)]
@@ -61,9 +59,7 @@ pub fn run(args: Args) -> Result<(), String> {
     if let Some(n) = args.persons {
         config.persons = n;
     }
-    let arena = config::load_arena(None).map_err(|e| e.to_string())?;
-    let rules = config::load_rules(None).map_err(|e| e.to_string())?;
-    let settings = SimulationSettings::new(arena, rules);
+    let settings = super::default_settings()?;
     let mut library = super::library(None)?;
     if let Some(path) = &args.start {
         library = library.with_person_population(fencing_policies::attackers::PersonPopulation::load(path).map_err(|e| e.to_string())?);

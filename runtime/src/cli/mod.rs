@@ -22,6 +22,13 @@ pub mod track;
 pub mod tracker;
 pub mod train;
 
+/// The simulation settings of the shipped arena and rules (what the long simulated runs play).
+fn default_settings() -> Result<fencing_runtime::game_loop::setup::SimulationSettings, String> {
+    let arena = fencing_runtime::config::load_arena(None).map_err(|e| e.to_string())?;
+    let rules = fencing_runtime::config::load_rules(None).map_err(|e| e.to_string())?;
+    Ok(fencing_runtime::game_loop::setup::SimulationSettings::new(arena, rules))
+}
+
 /// Print `value` as pretty JSON on stdout.
 fn print_json(value: &impl serde::Serialize) -> Result<(), String> {
     println!("{}", serde_json::to_string_pretty(value).map_err(|e| e.to_string())?);

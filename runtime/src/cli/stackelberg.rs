@@ -5,9 +5,7 @@ use std::path::PathBuf;
 
 use clap::Subcommand;
 use fencing_policies::Role;
-use fencing_runtime::config;
-use fencing_runtime::game_loop::setup::SimulationSettings;
-use fencing_runtime::stackelberg::{evaluate, export, load_actors, pretrain, train, Progress, RunConfig, CONFIGURATIONS, PRETRAINING};
+use fencing_runtime::stackelberg::{evaluate, export, load_actors, pretrain, train, Progress, RunConfig, PRETRAINING};
 
 // The arguments of `fencing stackelberg`.
 #[derive(clap::Args)]
@@ -93,12 +91,6 @@ enum StackelbergCommand {
     },
 }
 
-fn settings() -> Result<SimulationSettings, String> {
-    let arena = config::load_arena(None).map_err(|e| e.to_string())?;
-    let rules = config::load_rules(None).map_err(|e| e.to_string())?;
-    Ok(SimulationSettings::new(arena, rules))
-}
-
 pub fn run(args: Args) -> Result<(), String> {
     match args.command {
         StackelbergCommand::Pretrain { seed, preset, games, out } => {
@@ -108,7 +100,7 @@ pub fn run(args: Args) -> Result<(), String> {
                 other => return Err(format!("--preset {other}: must be full or smoke")),
             };
             let bar = fencing_runtime::progress::Progress::new("pre-training", "games", u64::from(games) * PRETRAINING.len() as u64, fencing_runtime::progress::Display::for_command(false));
-            let last = pretrain(seed, games, smoke, &settings()?, &out, |round, p| match p {
+            let last = pretrain(seed, games, smoke, &super::default_settings()?, &out, |round, p| match p {
                 Progress::Game { record: r, resumed } => {
                     bar.inc(1);
                     tracing::info!(target: "fencing", "round {round} game {:>3}{}: attacker {:>6}, strikes {:>3}, updates {:>6}", r.game, if resumed { " (on record)" } else { "" }, r.attacker_score, r.strikes, r.updates);
@@ -119,9 +111,6 @@ pub fn run(args: Args) -> Result<(), String> {
             Ok(())
         }
         StackelbergCommand::Train { configuration, seed, preset, games, from, out, json } => {
-            if !CONFIGURATIONS.contains(&configuration.as_str()) && !configuration.starts_with("la") {
-                return Err(format!("--configuration {configuration}: must be one of {}", CONFIGURATIONS.join(", ")));
-            }
             let mut config = match (preset.as_str(), &from) {
                 ("full", None) => RunConfig::full(&configuration, seed),
                 ("smoke", None) => RunConfig::smoke(&configuration, seed),
@@ -133,7 +122,7 @@ pub fn run(args: Args) -> Result<(), String> {
                 config.games = g;
             }
             let bar = fencing_runtime::progress::Progress::new("stackelberg", "games", u64::from(config.games), fencing_runtime::progress::Display::for_command(json));
-            let report = train(&config, &settings()?, &out, |p| match p {
+            let report = train(&config, &super::default_settings()?, &out, |p| match p {
                 Progress::Game { record: r, resumed } => {
                     bar.inc(1);
                     let f = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.4}"));
@@ -150,7 +139,7 @@ pub fn run(args: Args) -> Result<(), String> {
         }
         StackelbergCommand::Evaluate { run, defender, games, seed } => {
             let (_, attacker, _) = load_actors(&run)?;
-            let e = evaluate(&attacker, &settings()?, &defender, games, seed)?;
+            let e = evaluate(&attacker, &super::default_settings()?, &defender, games, seed)?;
             super::print_json(&e)
         }
         StackelbergCommand::Export { run, role, name, out } => {

@@ -240,13 +240,13 @@ pub struct LogLine {
     pub learn_s: f64,
 }
 
-fn io_error(path: &Path, e: impl std::fmt::Display) -> String {
+pub(crate) fn io_error(path: &Path, e: impl std::fmt::Display) -> String {
     format!("{}: {e}", path.display())
 }
 
 /// Write `value` as JSON to `path` atomically (a temporary file renamed over it), so that a
 /// kill mid-write leaves the previous checkpoint whole.
-fn write_json_atomic<T: Serialize>(path: &Path, value: &T) -> Result<(), String> {
+pub(crate) fn write_json_atomic<T: Serialize>(path: &Path, value: &T) -> Result<(), String> {
     write_atomic(path, &serde_json::to_vec(value).map_err(|e| io_error(path, e))?)
 }
 
@@ -263,7 +263,8 @@ pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
     std::fs::rename(&tmp, path).map_err(|e| io_error(path, e))
 }
 
-fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<Option<T>, String> {
+/// `path` read as JSON; none if there is no such file.
+pub(crate) fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<Option<T>, String> {
     match std::fs::read(path) {
         Ok(bytes) => serde_json::from_slice(&bytes).map(Some).map_err(|e| format!("{}: not a readable checkpoint ({e}); delete it to start that stage again", path.display())),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),

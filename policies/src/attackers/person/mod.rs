@@ -566,9 +566,9 @@ impl PersonModel {
     /// the person), radially out (from the believed centre through the bat's nearest point), and
     /// each of those turned half toward "away from the robot's bat" as perceived; it drops those
     /// that head toward the robot's bat, and takes the one that gets the bat out of the tones'
-    /// sphere in the shortest move, then on until it is clear of the believed target by the
-    /// tactic's hover gap (at least 12 cm) beyond that sphere. A withdrawal is urgent: the reach under way is stopped
-    /// where it is (a stop-signal abort, not a superposed revision) and replaced.
+    /// sphere in the shortest move, then on until it keeps the tactic's hover gap (at least 12 cm)
+    /// outside that sphere. A withdrawal is urgent: the reach under way is stopped where it is (a
+    /// stop-signal abort, not a superposed revision) and replaced.
     ///
     /// (It used to go to the hover of the side attacked, which could lie across the target: the
     /// bat then swept through the robot's bat on its way out. Then straight back along the axis:
@@ -587,7 +587,7 @@ impl PersonModel {
         let away = (on_own - on_robot).normalize_or_zero();
         let out_gap = 0.02;
         // The shortest move along `dir` after which the bat keeps `gap_m` outside the believed
-        // surface (0.45 m at most).
+        // tone sphere (0.45 m at most, in 2.5 cm steps).
         let distance_to = |dir: Vec3, gap_m: f32| {
             let mut d = 0.05;
             while d < 0.45 && self.bat_gap_m(own.tip + dir * d) < gap_m {
