@@ -313,7 +313,7 @@ fn different_seeds_are_different_persons_and_the_same_seed_plays_identically() {
 #[test]
 fn a_persons_score_against_the_heuristic_rises_over_ten_games_on_average() {
     let arena = Arena::default();
-    let persons = 12u64;
+    let persons = 40u64; // 12 was too few: the early and late thirds differed by less than their noise
     let mut by_game = [0.0f64; 10];
     for s in 0..persons {
         let mut p = person();

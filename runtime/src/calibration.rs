@@ -267,7 +267,7 @@ pub const FIT_PARAMETERS: [FitParameter; 13] = [
     FitParameter { name: "exploration.span", lo: 0.0, hi: 0.5 },
     FitParameter { name: "learning_rate.lo", lo: 0.02, hi: 0.5 },
     FitParameter { name: "learning_rate.span", lo: 0.0, hi: 0.5 },
-    FitParameter { name: "hold_prior_s.lo", lo: 0.1, hi: 1.0 },
+    FitParameter { name: "hold_prior_s.lo", lo: 0.1, hi: 2.0 },
     FitParameter { name: "hold_prior_s.span", lo: 0.0, hi: 1.5 },
     FitParameter { name: "fatigue_per_game.centre", lo: 0.0, hi: 0.03 },
     FitParameter { name: "belief_offset_sd_m.value", lo: 0.0, hi: 0.15 },

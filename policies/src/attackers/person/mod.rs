@@ -91,6 +91,10 @@ pub const HOLD_LENGTHEN: f32 = 0.25;
 /// before the touch (ours).
 pub const HOLD_BEFORE_TOUCH: f32 = 0.7;
 
+/// How deep in the believed tone sphere the bat's axis must be for an aim to count as in the
+/// target, metres (ours: a little more than the end-point noise of a fast reach).
+pub const IN_DEPTH_M: f32 = 0.03;
+
 /// The range the learned margin offset stays in, seconds (ours).
 pub const MARGIN_BIAS_RANGE_S: (f32, f32) = (-0.3, 0.4);
 
@@ -473,6 +477,7 @@ impl PersonModel {
         let evasive = self.episode.tactic == Tactic::Evasive;
         let centre = self.aim_centre();
         let mut best: Option<Opening> = None;
+        let mut unreachable: Option<Opening> = None;
         let clearance_of = |limits: &BodyLimits, tip: Vec3| {
             let (t, g) = limits.aim(tip);
             bat_distance(&BatEnds::new(t, g), &robot.ends).0
@@ -499,6 +504,12 @@ impl PersonModel {
             let start = if use_via { via_tip } else { own.tip };
             for rho in [style.aim_radius_fraction, 0.5 * (style.aim_radius_fraction + 0.9), 0.9] {
                 let (tip, grip) = self.limits.aim(centre + dir * (rho * self.radius_m));
+                // An aim the body cannot reach is clamped (the arm's reach, the safety line): a
+                // clamped aim that leaves the bat outside the believed target is no attack, however
+                // far it keeps from the robot's bat. (Counting it, the person found its best
+                // "openings" there: 29 % of its strikes against the heuristic ended 0.3 m from
+                // the centre, and it held them, in silence, until it gave up.)
+                let reachable = self.bat_gap_m(tip) <= -IN_DEPTH_M;
                 let (d_end, ..) = bat_distance(&BatEnds::new(tip, grip), &robot.ends);
                 let d_mid = if use_via { f32::INFINITY } else { clearance_of(&self.limits, own.tip.lerp(tip, 0.5)) };
                 let distance = (tip - start).length();
@@ -511,13 +522,15 @@ impl PersonModel {
                 let base = if evasive { clearance_m } else { margin_s + 0.03 * (1.0 - rho) };
                 let score = base + 0.01 * self.values.side[side] + jitter;
                 let o = Opening { side, tip, grip, via, via_s, clearance_m, margin_s, duration_s, score };
-                if best.is_none_or(|b| o.score > b.score) {
-                    best = Some(o);
+                let slot = if reachable { &mut best } else { &mut unreachable };
+                if slot.is_none_or(|b| o.score > b.score) {
+                    *slot = Some(o);
                 }
             }
             }
         }
-        best.expect("every side has a far side")
+        // Only if no aim at all reaches into the target (a belief far off) the best of the rest.
+        best.or(unreachable).expect("every side has a far side")
     }
 
     /// The width of a strike aimed at `rho` radii from the believed centre, as Fitts' law counts
