@@ -27,8 +27,13 @@
 //!   then starts the seven configurations from its last round with the seed's co-evolution
 //!   numbers (5.6.3).
 //!
+//! - [`figures`]: the experiment's figures from its run folders (the seed's Fig. 5.3 and the
+//!   chapter's Fig. 4.1 a/b) and its table per configuration.
+//!
 //! Not here yet: the attacker's own arm (this attacker moves the bat by action v1, as the
-//! synthetic players do), the experiment's runs and figures.
+//! synthetic players do).
+
+pub mod figures;
 
 use std::io::Write;
 use std::path::Path;
@@ -255,6 +260,38 @@ pub enum Progress<'a> {
     },
 }
 
+/// A run folder's game records (`games.jsonl`; none if it has no such file yet). A line that does
+/// not parse is an error naming the file and line.
+pub fn read_games(dir: &Path) -> Result<Vec<GameRecord>, String> {
+    let path = dir.join("games.jsonl");
+    match std::fs::read_to_string(&path) {
+        Ok(text) => text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty()).map(|(i, l)| serde_json::from_str(l).map_err(|e| format!("{}:{}: {e}", path.display(), i + 1))).collect(),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Vec::new()),
+        Err(e) => Err(io_error(&path, e)),
+    }
+}
+
+/// A run folder's configuration (`config.json`), which must be there.
+pub fn read_config(dir: &Path) -> Result<RunConfig, String> {
+    let path = dir.join("config.json");
+    read_json(&path)?.ok_or_else(|| format!("{}: no such file (a run folder of `fencing stackelberg train` or `pretrain`)", path.display()))
+}
+
+/// Where [`evaluate`]'s result against `defender` is kept in a run folder.
+pub fn evaluation_path(dir: &Path, defender: &str) -> std::path::PathBuf {
+    dir.join(format!("evaluation-{defender}.json"))
+}
+
+/// A run folder's kept evaluation against `defender`, if it has one.
+pub fn read_evaluation(dir: &Path, defender: &str) -> Result<Option<Evaluation>, String> {
+    read_json(&evaluation_path(dir, defender))
+}
+
+/// Keep `evaluation` in the run folder (atomically).
+pub fn write_evaluation(dir: &Path, evaluation: &Evaluation) -> Result<(), String> {
+    write_json_atomic(&evaluation_path(dir, &evaluation.defender), evaluation)
+}
+
 /// A run folder's checkpoint, which must be there.
 fn checkpoint_of(dir: &Path) -> Result<Checkpoint, String> {
     let path = dir.join("checkpoint.json");
@@ -306,11 +343,7 @@ pub fn train(config: &RunConfig, settings: &SimulationSettings, dir: &Path, mut 
     };
     // Games on record beyond the checkpoint are played again (their lines replaced): the record
     // keeps exactly the checkpoint's games.
-    let mut records: Vec<GameRecord> = match std::fs::read_to_string(&games_path) {
-        Ok(text) => text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty()).map(|(i, l)| serde_json::from_str(l).map_err(|e| format!("{}:{}: {e}", games_path.display(), i + 1))).collect::<Result<_, _>>()?,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
-        Err(e) => return Err(io_error(&games_path, e)),
-    };
+    let mut records = read_games(dir)?;
     records.truncate(games_done as usize);
     let mut lines = String::new();
     for r in &records {

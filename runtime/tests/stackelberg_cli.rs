@@ -1,7 +1,8 @@
 //! `fencing stackelberg` end to end on its smoke preset: a run trained in two sessions (with a
 //! game on record past its checkpoint, as a kill leaves it) ends exactly where an uninterrupted
 //! run does; a folder of another configuration is refused by name; the attacker is evaluated
-//! against the heuristic; either agent exports as an ONNX policy the contract accepts.
+//! against the heuristic (and the evaluation kept in the run folder); the figures and table are
+//! written from run folders; either agent exports as an ONNX policy the contract accepts.
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -64,6 +65,16 @@ fn a_run_resumed_after_a_kill_ends_where_an_uninterrupted_run_does() {
     assert_eq!(e["defender"], "heuristic");
     assert_eq!(e["scores"].as_array().unwrap().len(), 2);
     assert_eq!(e["strikes"].as_array().unwrap().len(), 2);
+    let kept: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(straight.join("evaluation-heuristic.json")).unwrap()).unwrap();
+    assert_eq!(kept, e, "the evaluation is kept in the run folder as printed");
+
+    // The figures and table of the two runs (one configuration and seed, one evaluated).
+    let figs = root.join("figures");
+    let table = ok(&fencing(&["stackelberg", "figures", "--out", figs.to_str().unwrap(), straight.to_str().unwrap(), parts.to_str().unwrap()]));
+    assert!(table.contains("| la1-50 | 2 | 2 |"), "{table}");
+    for f in ["fig-5-3-protector-score.svg", "fig-4-1a-attacker-score.svg", "fig-4-1b-attacker-strikes.svg", "table.md", "table.json"] {
+        assert!(figs.join(f).is_file(), "{f}");
+    }
 
     for (role, contract) in [("attacker", "attacker"), ("protector", "defender")] {
         let file = root.join(format!("{role}.onnx"));

@@ -1,11 +1,11 @@
-//! `fencing stackelberg train|evaluate|export`: MADDPG and ST-MADDPG in the simulated game
+//! `fencing stackelberg pretrain|train|evaluate|figures|export`: MADDPG and ST-MADDPG in the simulated game
 //! (issue 18; the seed's section 5.6).
 
 use std::path::PathBuf;
 
 use clap::Subcommand;
 use fencing_policies::Role;
-use fencing_runtime::stackelberg::{evaluate, export, load_actors, pretrain, train, Progress, RunConfig, PRETRAINING};
+use fencing_runtime::stackelberg::{evaluate, export, figures, load_actors, pretrain, train, write_evaluation, Progress, RunConfig, PRETRAINING};
 
 // The arguments of `fencing stackelberg`.
 #[derive(clap::Args)]
@@ -59,7 +59,8 @@ enum StackelbergCommand {
         #[arg(long)]
         json: bool,
     },
-    /// Play a run's attacker against a protector (the heuristic by default): score and strikes.
+    /// Play a run's attacker against a protector (the heuristic by default): score and strikes,
+    /// printed and kept in the run folder (`evaluation-DEFENDER.json`, which `figures` reads).
     Evaluate {
         /// The run folder.
         #[arg(long)]
@@ -73,6 +74,16 @@ enum StackelbergCommand {
         /// The games' seed.
         #[arg(long, default_value_t = 1)]
         seed: u64,
+    },
+    /// The experiment's figures (the seed's Fig. 5.3, the chapter's Fig. 4.1 a/b) and its table
+    /// per configuration, from `train` run folders and the evaluations kept in them.
+    Figures {
+        /// Where to write them (SVG, table.md, table.json).
+        #[arg(long)]
+        out: PathBuf,
+        /// The run folders.
+        #[arg(required = true)]
+        runs: Vec<PathBuf>,
     },
     /// Write a run's protector or attacker as an ONNX policy of the library's contract.
     Export {
@@ -140,7 +151,16 @@ pub fn run(args: Args) -> Result<(), String> {
         StackelbergCommand::Evaluate { run, defender, games, seed } => {
             let (_, attacker, _) = load_actors(&run)?;
             let e = evaluate(&attacker, &super::default_settings()?, &defender, games, seed)?;
+            write_evaluation(&run, &e)?;
             super::print_json(&e)
+        }
+        StackelbergCommand::Figures { out, runs } => {
+            let w = figures::write(&runs, &out)?;
+            print!("{}", figures::table_markdown(&w.rows));
+            for f in &w.files {
+                println!("wrote {}", f.display());
+            }
+            Ok(())
         }
         StackelbergCommand::Export { run, role, name, out } => {
             let (protector, attacker, config) = load_actors(&run)?;
