@@ -931,7 +931,12 @@ impl Policy for PersonModel {
                 }
             }
             Phase::Holding { since_s, corrections } => {
-                let hold_max = self.hold_s.min(self.episode.tactic.style().hold_max_s * (0.5 + self.tr.aggression));
+                // How long to stay is what the person has learned of the robot's timing, whatever
+                // the tactic. (A cap per tactic by aggression, 0.75–2.25 s for a stab, ended a
+                // third of the holds against the heuristic untouched and unthreatened, 0.8 s in;
+                // without it, and with unreachable aims no longer taken for openings, 40 persons
+                // scored 250.6 / 248.3 (fit seed / held out) where they had scored 212.7 / 230.2.)
+                let hold_max = self.hold_s;
                 let listen = self.tr.auditory_delay_s + 0.12;
                 if t - since_s > hold_max {
                     self.withdraw(&own, &robot);

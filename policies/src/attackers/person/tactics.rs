@@ -37,8 +37,6 @@ pub struct Style {
     /// How deep the aim lies: the tip's distance from the believed centre as a fraction of the
     /// radius (0 the centre, 1 the surface).
     pub aim_radius_fraction: f32,
-    /// Longest hold in the target, seconds (scaled by 0.5 + aggression).
-    pub hold_max_s: f32,
     /// Gap between the tip and the believed surface while hovering, metres.
     pub hover_gap_m: f32,
     /// Longest wait for an opening before striking anyway, seconds (scaled by 1.5 − aggression;
@@ -73,14 +71,14 @@ impl Tactic {
 
     /// Its shape.
     pub fn style(self) -> Style {
-        let s = |aim_radius_fraction, hold_max_s, hover_gap_m, patience_s, sweep, fake| Style { aim_radius_fraction, hold_max_s, hover_gap_m, patience_s, sweep, fake };
+        let s = |aim_radius_fraction, hover_gap_m, patience_s, sweep, fake| Style { aim_radius_fraction, hover_gap_m, patience_s, sweep, fake };
         match self {
-            Tactic::Stab => s(0.35, 1.5, 0.10, 0.8, false, false),
-            Tactic::Slash => s(0.5, 0.0, 0.10, 0.8, true, false),
-            Tactic::Feint => s(0.45, 1.0, 0.06, 0.4, false, true),
-            Tactic::Evasive => s(0.65, 0.7, 0.12, 1.2, false, false),
-            Tactic::Wait => s(0.6, 1.0, 0.04, f32::INFINITY, false, false),
-            Tactic::Lure => s(0.45, 2.0, 0.04, 1.0, false, false),
+            Tactic::Stab => s(0.35, 0.10, 0.8, false, false),
+            Tactic::Slash => s(0.5, 0.10, 0.8, true, false),
+            Tactic::Feint => s(0.45, 0.06, 0.4, false, true),
+            Tactic::Evasive => s(0.65, 0.12, 1.2, false, false),
+            Tactic::Wait => s(0.6, 0.04, f32::INFINITY, false, false),
+            Tactic::Lure => s(0.45, 0.04, 1.0, false, false),
         }
     }
 }
