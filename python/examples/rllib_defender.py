@@ -15,7 +15,9 @@ without it the script starts a local one. ``--env-runners`` rollout workers each
 **What is trained.** Both sides of ``fencing.parallel.FencingParallelEnv`` learn at once, each
 with its own PPO module (the co-evolution of the seed's Algorithm 3 without its phases and
 characterisation): the defender on minus the score, the attacker on the score. The example
-exports the defender. Both policies are Gaussians on an unbounded pre-action ``u``; the
+exports the defender. With ``--opponent person`` the defender learns alone instead, against
+the synthetic person of ``fencing.env.DefenderEnv`` (the person model plays inside the runtime and
+hears its tones; each game's seed draws another person). The policies are Gaussians on an unbounded pre-action ``u``; the
 environment gets ``tanh(u)`` (the defender) and ``tanh(u) * ATTACKER_GAIN`` (the attacker: the
 bat's reach per tick that ``fencing train`` gives its learned attackers; a raw random attacker
 crosses the safety line within a game and aborts it). So the deterministic policy the runtime
@@ -78,6 +80,36 @@ def make_env(_config=None):
             return obs, {a: {} for a in obs}
 
     return ParallelPettingZooEnv(Squashed(FencingParallelEnv()))
+
+
+def make_person_env(_config=None):
+    """The robot's side alone against the synthetic person (``fencing.env.DefenderEnv``: the
+    person model plays inside the runtime, hearing its tones), with the defender's action
+    squashed as in :func:`make_env`."""
+    import gymnasium as gym
+
+    from fencing.env import DefenderEnv
+
+    class Squashed(gym.ActionWrapper):
+        def __init__(self, env):
+            super().__init__(env)
+            self.action_space = gym.spaces.Box(-np.inf, np.inf, (6,), np.float32)
+
+        def action(self, u):
+            return np.tanh(np.asarray(u, dtype=np.float32))
+
+    class Lean(gym.Wrapper):
+        """Drops the tick's record from ``info`` (large, and unused here)."""
+
+        def step(self, action):
+            obs, rew, term, trunc, _ = self.env.step(action)
+            return obs, rew, term, trunc, {}
+
+        def reset(self, **kw):
+            obs, _ = self.env.reset(**kw)
+            return obs, {}
+
+    return Lean(Squashed(DefenderEnv(attacker="person")))
 
 
 def actor_layers(module):
@@ -153,6 +185,9 @@ def main(argv=None) -> int:
     p.add_argument("--hidden", type=int, default=64)
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--address", default=None, help="a running Ray cluster (default: start a local one)")
+    p.add_argument("--opponent", choices=["learned", "person"], default="learned",
+                   help="learned: both sides of the PettingZoo game learn; person: the defender alone "
+                        "against the synthetic person (fencing.env.DefenderEnv)")
     args = p.parse_args(argv)
 
     import ray
@@ -166,16 +201,25 @@ def main(argv=None) -> int:
     os.makedirs(args.out, exist_ok=True)
     torch.set_num_threads(1)
     ray.init(address=args.address, include_dashboard=False, log_to_driver=False)
-    register_env("fencing_v1", make_env)
     model = DefaultModelConfig(fcnet_hiddens=[args.hidden, args.hidden], fcnet_activation="tanh")
     config = (
         PPOConfig()
-        .environment("fencing_v1")
         .framework("torch")
         .env_runners(num_env_runners=args.env_runners, num_envs_per_env_runner=args.envs_per_runner,
                      rollout_fragment_length="auto")
-        .multi_agent(policies=set(AGENTS), policy_mapping_fn=lambda agent_id, episode, **kw: agent_id)
-        .rl_module(rl_module_spec=MultiRLModuleSpec(rl_module_specs={a: RLModuleSpec(model_config=model) for a in AGENTS}))
+    )
+    if args.opponent == "learned":
+        register_env("fencing_v1", make_env)
+        config = (
+            config.environment("fencing_v1")
+            .multi_agent(policies=set(AGENTS), policy_mapping_fn=lambda agent_id, episode, **kw: agent_id)
+            .rl_module(rl_module_spec=MultiRLModuleSpec(rl_module_specs={a: RLModuleSpec(model_config=model) for a in AGENTS}))
+        )
+    else:
+        register_env("fencing_defender_v1", make_person_env)
+        config = config.environment("fencing_defender_v1").rl_module(rl_module_spec=RLModuleSpec(model_config=model))
+    config = (
+        config
         .training(train_batch_size_per_learner=args.batch, minibatch_size=min(1000, args.batch), num_epochs=5,
                   lr=3e-4, gamma=0.99, lambda_=0.95)
         .debugging(seed=args.seed)
@@ -187,6 +231,9 @@ def main(argv=None) -> int:
         r = algo.train()
         runners = r.get("env_runners", {})
         rets = runners.get("agent_episode_returns_mean") or runners.get("module_episode_returns_mean") or {}
+        if args.opponent == "person":
+            ret = runners.get("episode_return_mean")
+            rets = {"defender": ret, "attacker": None if ret is None else -ret}
         row = {
             "iteration": i + 1,
             "env_steps": _find(r, "num_env_steps_sampled_lifetime"),
@@ -198,7 +245,7 @@ def main(argv=None) -> int:
         history.append(row)
         print(json.dumps(row), file=sys.stderr, flush=True)
 
-    module = algo.get_module("defender")
+    module = algo.get_module("defender" if args.opponent == "learned" else "default_policy")
     lib = os.path.join(args.out, "library")
     os.makedirs(lib, exist_ok=True)
     onnx_path = os.path.join(args.out, "rllib-defender.onnx")
@@ -209,7 +256,7 @@ def main(argv=None) -> int:
     record = {
         "command": " ".join([os.path.basename(sys.argv[0])] + (argv if argv is not None else sys.argv[1:])),
         "ray": ray.__version__, "torch": torch.__version__, "cluster": ray.cluster_resources(),
-        "iterations": args.iterations, "env_runners": args.env_runners, "envs_per_runner": args.envs_per_runner,
+        "opponent": args.opponent, "iterations": args.iterations, "env_runners": args.env_runners, "envs_per_runner": args.envs_per_runner,
         "batch": args.batch, "hidden": args.hidden, "seed": args.seed,
         "wall_s": round(time.monotonic() - started, 1), "history": history,
         "export_max_abs_error": err, "onnx": onnx_path, "library": lib,
