@@ -21,6 +21,23 @@ Spaces (the contract, ``policies/src/observation.rs`` and ``action.rs``):
   a NaN holds the arm (defender: the watchdog) or the bat (attacker), as a policy's NaN does. A
   wrong shape is a ``ValueError``.
 
+**Shaping** (optional, off by default): ``DefenderEnv(attacker, shaping=f)`` and
+``AttackerEnv(defender, shaping=f)`` add ``f(observation, info)`` to each step's reward, where
+``observation`` is the step's returned observation and ``info`` its info (with the tick's record);
+``info["score_reward"]`` keeps the unshaped reward (the score's change, signed for the side), so
+that a shaped learner's return can still be read as a game score. A shaping term that is not a
+finite number is a ``ValueError`` naming it. Example, a defender paid a little for keeping its
+bat's centre near the target::
+
+    def near(obs, info):
+        centre = 0.5 * (obs[0:3] + obs[3:6])   # the defender's tip and grip, target frame
+        return -0.01 * float(np.linalg.norm(centre))
+
+    env = DefenderEnv("person", shaping=near)
+
+``fencing.env.FencingParallelEnv`` is ``fencing.parallel.FencingParallelEnv`` (imported on first
+use: it needs ``pettingzoo``).
+
 ``info`` holds the tick's ``record`` (the runtime's own record: events, contacts, interventions
 by name, the truth; without its wall-clock compute time, so that the same seed and actions give
 the same info), ``ticks`` (ticks the step played) and, at the end, the game's ``summary``.
@@ -56,8 +73,11 @@ def _action_space():
 class _GameEnv(gym.Env):
     metadata = {"render_modes": []}
 
-    def __init__(self, core):
+    def __init__(self, core, shaping=None):
+        if shaping is not None and not callable(shaping):
+            raise ValueError(f"shaping {shaping!r}: expected a function of (observation, info), or None")
         self._core = core
+        self._shaping = shaping
         self.observation_space = _observation_space()
         self.action_space = _action_space()
         self._over = True
@@ -84,14 +104,26 @@ class _GameEnv(gym.Env):
         if summary is not None:
             info["summary"] = json.loads(summary)
         self._over = terminated
-        return np.asarray(obs, dtype=np.float32), float(reward), bool(terminated), False, info
+        obs = np.asarray(obs, dtype=np.float32)
+        reward = float(reward)
+        if self._shaping is not None:
+            info["score_reward"] = reward
+            extra = self._shaping(obs, info)
+            try:
+                extra = float(extra)
+            except (TypeError, ValueError):
+                raise ValueError(f"shaping returned {extra!r}: expected a number") from None
+            if not np.isfinite(extra):
+                raise ValueError(f"shaping returned {extra!r}: expected a finite number")
+            reward += extra
+        return obs, reward, bool(terminated), False, info
 
 
 class DefenderEnv(_GameEnv):
     """The robot's side of the game against ``attacker``."""
 
-    def __init__(self, attacker: str = "person"):
-        super().__init__(_fencing.DefenderCore(attacker))
+    def __init__(self, attacker: str = "person", shaping=None):
+        super().__init__(_fencing.DefenderCore(attacker), shaping)
         self.attacker = attacker
 
 
@@ -112,8 +144,8 @@ class AttackerEnv(_GameEnv):
     ``ATTACKER_GAIN`` (what ``fencing train`` and ``fencing stackelberg`` do).
     """
 
-    def __init__(self, defender: str = "heuristic"):
-        super().__init__(_fencing.AttackerCore(defender))
+    def __init__(self, defender: str = "heuristic", shaping=None):
+        super().__init__(_fencing.AttackerCore(defender), shaping)
         self.defender = defender
 
 
@@ -161,3 +193,13 @@ class DefenderVectorEnv(gym.vector.VectorEnv):
             infos.update({"seed": seeds, "_seed": mask, "score": scores, "_score": mask.copy(), "true_score": truths, "_true_score": mask.copy(),
                           "final_obs": np.zeros((self.num_envs, OBSERVATION_LEN), dtype=np.float32), "_final_obs": mask.copy()})
         return obs, np.asarray(rewards, dtype=np.float64), terminated, np.zeros(self.num_envs, dtype=bool), infos
+
+
+def __getattr__(name):
+    # PEP 562: the parallel form under this module's name too, without making pettingzoo a
+    # requirement of the single-agent environments.
+    if name == "FencingParallelEnv":
+        from .parallel import FencingParallelEnv
+
+        return FencingParallelEnv
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

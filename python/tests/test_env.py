@@ -125,3 +125,51 @@ def test_random_attacker_actions_need_the_trainers_bound():
     bounded = play(ATTACKER_GAIN)
     assert bounded["aborted"] is None and bounded["score"]["complete"], bounded
     assert bounded["score"]["ticks"] == 2000
+
+
+def test_shaping_adds_its_term_to_the_reward_and_keeps_the_score_reward():
+    seed = 3
+    score, _ = _fencing.simulate("heuristic", "stab", seed)
+    seen = []
+
+    def near(obs, info):
+        # The defender's bat centre's distance from the target, as the docstring's example.
+        term = -0.01 * float(np.linalg.norm(0.5 * (obs[0:3] + obs[3:6])))
+        seen.append(term)
+        return term
+
+    env = DefenderEnv("stab", shaping=near)
+    heuristic = _fencing.LibraryPolicy("heuristic", "defender")
+    heuristic.reset_for_game(seed)
+    obs, _ = env.reset(seed=seed)
+    shaped, unshaped, steps = 0.0, 0.0, 0
+    while True:
+        obs, reward, terminated, _, info = env.step(np.asarray(heuristic.act(obs.tolist()), dtype=np.float32))
+        assert reward == pytest.approx(info["score_reward"] + seen[-1])
+        shaped += reward
+        unshaped += info["score_reward"]
+        steps += 1
+        if terminated:
+            break
+    # The game itself is untouched by shaping: the same score as the loop's.
+    assert unshaped == -score
+    assert len(seen) == steps
+    assert shaped == pytest.approx(-score + sum(seen))
+    assert sum(seen) < 0.0
+
+
+@pytest.mark.parametrize("bad", [lambda o, i: float("nan"), lambda o, i: "much", lambda o, i: None])
+def test_a_shaping_term_that_is_not_a_finite_number_is_refused(bad):
+    env = AttackerEnv("heuristic", shaping=bad)
+    env.reset(seed=1)
+    with pytest.raises(ValueError, match="shaping returned"):
+        env.step(np.zeros(6, dtype=np.float32))
+    with pytest.raises(ValueError, match="shaping"):
+        DefenderEnv("stab", shaping=3.0)
+
+
+def test_the_parallel_form_is_reachable_under_fencing_env():
+    import fencing.env
+    from fencing.parallel import FencingParallelEnv
+
+    assert fencing.env.FencingParallelEnv is FencingParallelEnv
