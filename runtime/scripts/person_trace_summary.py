@@ -6,8 +6,9 @@
 Prints, per game on average: the seconds spent in each phase of the person model and the penalty
 points taken in each, the entries
 into the target (true bat) with their length and points, the share of holds that never entered
-the target, and the belief-free geometry of the holds (how far the planned tip was from the
-target centre). Standard library only.
+the target, how the holds ended (never in; the robot's bat within 8 cm of the person's; or
+still in and clear of it, when the person left of its own accord), and the belief-free geometry
+of the holds (how far the planned tip was from the target centre). Standard library only.
 """
 import collections
 import csv
@@ -17,6 +18,7 @@ import sys
 
 CENTRE = (0.75, -0.10, 1.10)  # the default arena's target centre, metres
 TICK_S = 0.01
+NEAR_M = 0.08  # a hold that ends with the bats' surfaces closer than this ended on the robot's approach
 
 
 def main(path):
@@ -50,9 +52,11 @@ def main(path):
                     stay = None
             if r["phase"] == "holding":
                 if hold is None:
-                    hold = {"in": False, "goal": []}
+                    hold = {"in": False, "goal": [], "recent": collections.deque(maxlen=15)}
                 hold["in"] |= inside
+                hold["recent"].append(inside)
                 hold["goal"].append(math.dist([float(r[k]) for k in ("gx", "gy", "gz")], CENTRE))
+                hold["clearance"] = bat_clearance(r)
             elif hold is not None:
                 holds.append(hold)
                 hold = None
@@ -72,6 +76,30 @@ def main(path):
         goals = sorted(statistics.median(h["goal"]) for h in holds)
         print(f"holds per game {len(holds) / n:.2f}, never in the target {100 * never:.0f} %, "
               f"median planned tip distance from the centre {goals[len(goals) // 2]:.3f} m")
+        ends = collections.Counter(hold_end(h) for h in holds)
+        lengths = collections.defaultdict(list)
+        for h in holds:
+            lengths[hold_end(h)].append(len(h["goal"]) * TICK_S)
+        print("holds ended: " + ", ".join(f"{k} {100 * v / len(holds):.0f} % (mean {statistics.mean(lengths[k]):.2f} s)" for k, v in ends.most_common()))
+
+
+def hold_end(h):
+    """How a hold ended, from its last tick."""
+    if not h["in"]:
+        return "never in"
+    if h["clearance"] < NEAR_M:
+        return "robot's bat near"
+    if any(h["recent"]):
+        return "left in and clear"
+    return "silent at the end"
+
+
+def bat_clearance(r):
+    """The gap between the two bats' surfaces (both 3 cm radius), metres, by sampling both axes."""
+    a = [(float(r["atx"]), float(r["aty"]), float(r["atz"])), (float(r["agx"]), float(r["agy"]), float(r["agz"]))]
+    d = [(float(r["dtx"]), float(r["dty"]), float(r["dtz"])), (float(r["dgx"]), float(r["dgy"]), float(r["dgz"]))]
+    pts = lambda e: [tuple(e[0][k] + (e[1][k] - e[0][k]) * i / 12 for k in range(3)) for i in range(13)]
+    return min(math.dist(p, q) for p in pts(a) for q in pts(d)) - 0.06
 
 
 def openings(games):

@@ -193,13 +193,9 @@ pub fn protector_figure(runs: &[Run]) -> String {
 pub fn attacker_figure(rows: &[ConfigurationRow], strikes: bool) -> String {
     svg((900, 420), |root| {
         let values = |r: &ConfigurationRow| if strikes { r.attacker_strikes.clone() } else { r.attacker_scores.clone() };
-        let (mut y0, mut y1) = range(rows.iter().flat_map(|r| values(r).into_iter().map(|v| v.1)));
-        if strikes {
-            y0 = y0.min(0.0);
-        } else {
-            y0 = y0.min(0.0);
-            y1 = y1.max(0.0);
-        }
+        // From zero up at least (the bars stand on it), and down to it for scores.
+        let (y0, y1) = range(rows.iter().flat_map(|r| values(r).into_iter().map(|v| v.1)));
+        let (y0, y1) = (y0.min(0.0), if strikes { y1 } else { y1.max(0.0) });
         let n = rows.len().max(1);
         let (title, y_desc) = if strikes {
             ("Attackers' aggressiveness against the heuristic protector (cf. the chapter's Fig. 4.1 b)", "strikes on the target per game")

@@ -507,8 +507,8 @@ impl PersonModel {
                 // An aim the body cannot reach is clamped (the arm's reach, the safety line): a
                 // clamped aim that leaves the bat outside the believed target is no attack, however
                 // far it keeps from the robot's bat. (Counting it, the person found its best
-                // "openings" there: 29 % of its strikes against the heuristic ended 0.3 m from
-                // the centre, and it held them, in silence, until it gave up.)
+                // "openings" there: against the heuristic 20 % of its holds never entered the
+                // target, most of them 0.3 m from the centre, held in silence until it gave up.)
                 let reachable = self.bat_gap_m(tip) <= -IN_DEPTH_M;
                 let (d_end, ..) = bat_distance(&BatEnds::new(tip, grip), &robot.ends);
                 let d_mid = if use_via { f32::INFINITY } else { clearance_of(&self.limits, own.tip.lerp(tip, 0.5)) };
@@ -933,7 +933,8 @@ impl Policy for PersonModel {
             Phase::Holding { since_s, corrections } => {
                 // How long to stay is what the person has learned of the robot's timing, whatever
                 // the tactic. (A cap per tactic by aggression, 0.75–2.25 s for a stab, ended a
-                // third of the holds against the heuristic untouched and unthreatened, 0.8 s in;
+                // third of the holds against the heuristic still in and clear of the robot's bat,
+                // 0.76 s in on average;
                 // without it, and with unreachable aims no longer taken for openings, 40 persons
                 // scored 250.6 / 248.3 (fit seed / held out) where they had scored 212.7 / 230.2.)
                 let hold_max = self.hold_s;
