@@ -30,8 +30,10 @@
 //! - [`figures`]: the experiment's figures from its run folders (the seed's Fig. 5.3 and the
 //!   chapter's Fig. 4.1 a/b) and its table per configuration.
 //!
-//! Not here yet: the attacker's own arm (this attacker moves the bat by action v1, as the
-//! synthetic players do).
+//! - The attacker's body ([`RunConfig::attacker_body`], `--attacker-body`): its bat, moved by
+//!   action v1 as the synthetic players move theirs (the default), or an arm of its own, the
+//!   robot's mirrored across the target under the same controller, limits and plant
+//!   ([`crate::game_loop::attacker_arm`]): two arms of identical capabilities, as in the seed.
 
 pub mod figures;
 
@@ -47,7 +49,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::controller::ACTION_DIM;
 use crate::env::{AttackerEnv, DuelEnv};
-use crate::game_loop::setup::{derive_seed, SimulationSettings};
+use crate::game_loop::attacker_arm::ARM_GAIN;
+use crate::game_loop::setup::{derive_seed, AttackerBody, SimulationSettings};
 use crate::train::{io_error, read_json, write_atomic, write_json_atomic, ATTACKER_GAIN};
 
 /// The seven configurations of section 5.6: MADDPG ("normal"), and ST-MADDPG with the
@@ -111,6 +114,11 @@ pub struct RunConfig {
     /// fresh optimisers; none: fresh networks.
     #[serde(default)]
     pub init: Option<std::path::PathBuf>,
+    /// What the attacker's actions move: its bat (as the synthetic players do) or an arm of its
+    /// own like the robot's, mirrored across the target (the seed's 5.6). Runs recorded before
+    /// the arm existed read as `bat`.
+    #[serde(default)]
+    pub attacker_body: AttackerBody,
 }
 
 impl RunConfig {
@@ -130,6 +138,7 @@ impl RunConfig {
             cg_iterations: 5,
             checkpoint_every: 10,
             init: None,
+            attacker_body: AttackerBody::Bat,
         }
     }
 
@@ -233,12 +242,23 @@ fn to_f64(v: &[f32; OBSERVATION_V1_LEN]) -> [f64; OBSERVATION_V1_LEN] {
 /// phase and the exploration noise flung the bat at several m/s and tens of rad/s in a new
 /// direction every few ticks: the tracker's filter gated it as an outlier, the safe hold paused
 /// the game, and the games were aborted at 10 s paused.)
-fn attacker_action(u: &[f64]) -> [f32; ACTION_DIM] {
+///
+/// An attacker with an arm of its own gets `ARM_GAIN ⊙ u` instead: its actor's range is the
+/// robot's action range, and the arm's controller bounds what it does, as it does the robot's.
+fn attacker_action(u: &[f64], body: AttackerBody) -> [f32; ACTION_DIM] {
     let mut a = [0.0f32; ACTION_DIM];
-    for ((x, y), g) in a.iter_mut().zip(u).zip(ATTACKER_GAIN) {
+    for ((x, y), g) in a.iter_mut().zip(u).zip(attacker_gain(body)) {
         *x = (y * g) as f32;
     }
     a
+}
+
+/// The gain of an attacker's actor for `body` (see [`attacker_action`]).
+pub fn attacker_gain(body: AttackerBody) -> [f64; ACTION_DIM] {
+    match body {
+        AttackerBody::Bat => ATTACKER_GAIN,
+        AttackerBody::Arm => ARM_GAIN,
+    }
 }
 
 fn to_action(v: &[f64]) -> [f32; ACTION_DIM] {
@@ -334,6 +354,14 @@ pub fn train(config: &RunConfig, settings: &SimulationSettings, dir: &Path, mut 
                     if c.config.hidden != config.hidden {
                         return Err(format!("{}: its networks' hidden layers are {:?}, this run's {:?}", from.display(), c.config.hidden, config.hidden));
                     }
+                    if c.config.attacker_body != config.attacker_body {
+                        return Err(format!(
+                            "{}: its attacker was trained with the attacker body `{}`, this run's is `{}` (--attacker-body)",
+                            from.display(),
+                            c.config.attacker_body.name(),
+                            config.attacker_body.name()
+                        ));
+                    }
                     c.learner.restarted(maddpg)
                 }
                 None => Maddpg::new(WIDTHS, &config.hidden, maddpg, &mut ChaCha8Rng::seed_from_u64(derive_seed(config.seed, 1))),
@@ -353,7 +381,7 @@ pub fn train(config: &RunConfig, settings: &SimulationSettings, dir: &Path, mut 
     write_atomic(&games_path, lines.as_bytes())?;
     let mut games_file = std::fs::OpenOptions::new().append(true).open(&games_path).map_err(|e| io_error(&games_path, e))?;
 
-    let mut env = DuelEnv::new(*settings);
+    let mut env = DuelEnv::new(SimulationSettings { attacker_body: config.attacker_body, ..*settings });
     let mut played_now = 0;
     while games_done < config.games {
         let mut last = None;
@@ -371,7 +399,7 @@ pub fn train(config: &RunConfig, settings: &SimulationSettings, dir: &Path, mut 
             } else {
                 (Maddpg::explore(&learner.protector, &state, config.noise_sd, &mut rng), Maddpg::explore(&learner.attacker, &state, config.noise_sd, &mut rng))
             };
-            let step = env.step(to_action(&ap), attacker_action(&aa)).map_err(|e| e.to_string())?;
+            let step = env.step(to_action(&ap), attacker_action(&aa, config.attacker_body)).map_err(|e| e.to_string())?;
             strikes += entered(&mut inside, step.record.frame.contacts.attacker_in_target);
             let next = to_f64(if step.defender_decides { &step.defender_observation } else { &step.attacker_observation });
             buffer
@@ -424,7 +452,7 @@ pub const PRETRAINING: [(&str, Agent); 4] = [("1-attacker", Agent::Attacker), ("
 /// round starting from the one before; resumable round by round (each is a [`train`] run).
 /// Returns the last round's folder: the pre-trained pair that `RunConfig::coevolution` starts
 /// from.
-pub fn pretrain(seed: u64, games: u32, smoke: bool, settings: &SimulationSettings, dir: &Path, mut progress: impl FnMut(&str, Progress<'_>)) -> Result<std::path::PathBuf, String> {
+pub fn pretrain(seed: u64, games: u32, smoke: bool, attacker_body: AttackerBody, settings: &SimulationSettings, dir: &Path, mut progress: impl FnMut(&str, Progress<'_>)) -> Result<std::path::PathBuf, String> {
     let mut previous: Option<std::path::PathBuf> = None;
     for (k, (name, learner)) in PRETRAINING.into_iter().enumerate() {
         // A seed of its own per round: with the pre-training's seed in every round, each round
@@ -433,6 +461,7 @@ pub fn pretrain(seed: u64, games: u32, smoke: bool, settings: &SimulationSetting
         if smoke {
             config = config.smoke_sized();
         }
+        config.attacker_body = attacker_body;
         let round = dir.join(name);
         train(&config, settings, &round, |p| progress(name, p))?;
         previous = Some(round);
@@ -456,9 +485,9 @@ pub struct Evaluation {
 }
 
 /// `attacker` (an actor on observation v1, deterministic) in `games` games against `defender`,
-/// seeded from `seed`.
-pub fn evaluate(attacker: &Mlp, settings: &SimulationSettings, defender: &str, games: u32, seed: u64) -> Result<Evaluation, String> {
-    let mut env = AttackerEnv::new(*settings, defender).map_err(|e| e.to_string())?;
+/// seeded from `seed`, moving `body` (the body it was trained with: its run's).
+pub fn evaluate(attacker: &Mlp, body: AttackerBody, settings: &SimulationSettings, defender: &str, games: u32, seed: u64) -> Result<Evaluation, String> {
+    let mut env = AttackerEnv::new(SimulationSettings { attacker_body: body, ..*settings }, defender).map_err(|e| e.to_string())?;
     let mut cache = attacker.cache();
     let (mut scores, mut strikes) = (Vec::new(), Vec::new());
     for g in 0..games {
@@ -467,7 +496,7 @@ pub fn evaluate(attacker: &Mlp, settings: &SimulationSettings, defender: &str, g
         let mut n = 0;
         loop {
             let x = to_f64(&obs);
-            let a = attacker_action(attacker.forward(&x, &mut cache));
+            let a = attacker_action(attacker.forward(&x, &mut cache), body);
             let step = env.step(a).map_err(|e| e.to_string())?;
             n += entered(&mut inside, step.record.frame.contacts.attacker_in_target);
             obs = step.observation;
@@ -488,7 +517,7 @@ pub fn evaluate(attacker: &Mlp, settings: &SimulationSettings, defender: &str, g
 /// provenance in its metadata.
 pub fn export(actor: &Mlp, role: Role, name: &str, config: &RunConfig, run: &Path) -> Vec<u8> {
     let gain = match role {
-        Role::Attacker => ATTACKER_GAIN.to_vec(),
+        Role::Attacker => attacker_gain(config.attacker_body).to_vec(),
         Role::Defender => vec![1.0; actor.output_len()],
     };
     let policy = GaussianPolicy { mean: actor.clone(), log_std: vec![0.0; actor.output_len()], gain };
@@ -496,6 +525,7 @@ pub fn export(actor: &Mlp, role: Role, name: &str, config: &RunConfig, run: &Pat
         ("trainer".to_string(), "st-maddpg".to_string()),
         ("configuration".to_string(), config.configuration.clone()),
         ("seed".to_string(), config.seed.to_string()),
+        ("attacker_body".to_string(), config.attacker_body.name().to_string()),
         ("run".to_string(), run.display().to_string()),
     ];
     fencing_training::onnx_bytes(&policy, role, name, &extra)

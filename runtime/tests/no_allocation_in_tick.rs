@@ -12,7 +12,7 @@
 use fencing_game::{Arena, Rules};
 use fencing_policies::Library;
 use fencing_runtime::alloc_count::{counting, is_installed, CountingAllocator, UncountedPlant};
-use fencing_runtime::game_loop::setup::{policies, simulated_game_on, SimulationSettings, SIMULATION_START_NS};
+use fencing_runtime::game_loop::setup::{policies, simulated_game_on, AttackerBody, SimulationSettings, SIMULATION_START_NS};
 use fencing_runtime::game_loop::{BufferSink, TickSink};
 use fencing_runtime::recorder::{Recorder, RecorderConfig};
 use fencing_runtime::robot::PlantKind;
@@ -73,6 +73,18 @@ fn around_the_rapier_reference_plant_the_tick_allocates_nothing() {
     let (allocations, ticks) = count_ticks(game, &mut BufferSink::with_capacity(4000));
     assert!(ticks >= 1900);
     assert_eq!(allocations, 0, "{allocations} allocations in {ticks} ticks around the rapier plant");
+}
+
+#[test]
+fn an_attacker_with_an_arm_of_its_own_allocates_nothing_in_the_tick() {
+    // Both arms on the default (chain) plant, both counted: the robot's and the attacker's.
+    let mut settings = SimulationSettings::new(Arena::default(), Rules::default());
+    settings.attacker_body = AttackerBody::Arm;
+    let (d, a) = policies(&Library::shipped(), &settings, "heuristic", "feint").unwrap();
+    let game = simulated_game_on(&settings, d, a, 8, |sim| sim).unwrap();
+    let (allocations, ticks) = count_ticks(game, &mut BufferSink::with_capacity(4000));
+    assert!(ticks >= 1900);
+    assert_eq!(allocations, 0, "{allocations} allocations in {ticks} ticks of two arms");
 }
 
 #[test]

@@ -123,5 +123,32 @@ fn the_pretraining_holds_each_rounds_other_agent_and_the_coevolution_starts_from
     let config: serde_json::Value = serde_json::from_slice(&std::fs::read(co.join("config.json")).unwrap()).unwrap();
     assert_eq!((config["random_steps"].as_u64(), config["learning_rate"].as_f64()), (Some(0), Some(8e-5)), "the seed's co-evolution: {config}");
     assert_eq!(std::fs::read_to_string(co.join("games.jsonl")).unwrap().lines().count(), 2);
+    // A pre-training of a bat-moving attacker is not the start of a two-arm run.
+    let arm = fencing(&["stackelberg", "train", "--preset", "smoke", "--configuration", "la0-500", "--attacker-body", "arm", "--from", from.to_str().unwrap(), "--out", root.join("co-arm").to_str().unwrap()]);
+    assert!(!arm.status.success());
+    let err = String::from_utf8_lossy(&arm.stderr);
+    assert!(err.contains("attacker body `bat`") && err.contains("`arm`"), "{err}");
     let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
+fn a_run_of_two_arms_records_its_attacker_body_and_is_evaluated_and_exported_with_it() {
+    let dir = std::env::temp_dir().join(format!("fencing-stackelberg-arm-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let run = dir.join("run");
+    ok(&fencing(&["stackelberg", "train", "--preset", "smoke", "--seed", "2", "--configuration", "la1-50", "--games", "1", "--attacker-body", "arm", "--out", run.to_str().unwrap()]));
+    let config: serde_json::Value = serde_json::from_slice(&std::fs::read(run.join("config.json")).unwrap()).unwrap();
+    assert_eq!(config["attacker_body"], "arm");
+    let g = games(&run);
+    assert_eq!(g.len(), 1);
+    // The attacker's arm cannot cross its safety line, so a game of two arms is a game (it was
+    // played to its end: its record has a score), not an abort.
+    assert!(g[0]["attacker_score"].is_i64(), "{:?}", g[0]);
+    let e: serde_json::Value = serde_json::from_str(&ok(&fencing(&["stackelberg", "evaluate", "--run", run.to_str().unwrap(), "--games", "1"]))).unwrap();
+    assert_eq!(e["scores"].as_array().map(Vec::len), Some(1));
+    let onnx = dir.join("attacker.onnx");
+    ok(&fencing(&["stackelberg", "export", "--run", run.to_str().unwrap(), "--role", "attacker", "--name", "arm-attacker", "--out", onnx.to_str().unwrap()]));
+    let bytes = std::fs::read(&onnx).unwrap();
+    assert!(bytes.windows(b"attacker_body".len()).any(|w| w == b"attacker_body"), "the export names its body");
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -58,6 +58,11 @@ pub struct Args {
     /// The arm's identified parameters (`fencing sysid fit`; default: the runtime's).
     #[arg(long)]
     arm_params: Option<PathBuf>,
+    /// What the attacker's actions move: `bat` (its bat, as every synthetic player and a
+    /// person's hand) or `arm` (an arm like the robot's, mirrored across the target, under the
+    /// robot's controller and limits: the two arms of the seed's section 5.6).
+    #[arg(long, value_enum, default_value = "bat")]
+    attacker_body: fencing_runtime::game_loop::setup::AttackerBody,
     /// Stream every game (one recording per game, in order) to a rerun viewer as it is played, besides the file: the viewer's
     /// address (`rerun+http://HOST:PORT/proxy`, or `HOST:PORT`; with no value the local
     /// viewer's, started with `rerun`). A viewer that is not there or goes away is reported and
@@ -70,7 +75,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<(), String> {
-    let Args { defender, attacker, games, seed, arena, rules, library, speed_scale, wav_dir, rrd_dir, plant, person_population, no_bat_contact, arm_params, viewer, json } = args;
+    let Args { defender, attacker, games, seed, arena, rules, library, speed_scale, wav_dir, rrd_dir, plant, person_population, no_bat_contact, arm_params, attacker_body, viewer, json } = args;
     let viewer = viewer.as_deref().map(fencing_runtime::viewer::Viewer::connect).transpose()?.map(std::sync::Arc::new);
     for dir in wav_dir.iter().chain(rrd_dir.iter()) {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
@@ -87,6 +92,7 @@ pub fn run(args: Args) -> Result<(), String> {
     let mut settings = SimulationSettings::new(arena, rules);
     settings.speed_scale = speed_scale;
     settings.plant = plant;
+    settings.attacker_body = attacker_body;
     settings.arm = arm_params.as_deref().map(fencing_runtime::sysid::ArmParams::load).transpose()?;
     if no_bat_contact {
         settings.bat_contact = ContactModel::NONE;

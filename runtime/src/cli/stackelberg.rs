@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use clap::Subcommand;
 use fencing_policies::Role;
+use fencing_runtime::game_loop::setup::AttackerBody;
 use fencing_runtime::stackelberg::{evaluate, export, figures, load_actors, pretrain, train, write_evaluation, Progress, RunConfig, PRETRAINING};
 
 // The arguments of `fencing stackelberg`.
@@ -29,6 +30,10 @@ enum StackelbergCommand {
         /// Games per round (ours; the seed does not say).
         #[arg(long, default_value_t = 20)]
         games: u32,
+        /// What the attacker moves: `bat` (its bat, as the synthetic players do) or `arm` (an
+        /// arm like the robot's, mirrored across the target: the seed's 5.6).
+        #[arg(long, value_enum, default_value = "bat")]
+        attacker_body: AttackerBody,
         /// The pre-training's folder.
         #[arg(long)]
         out: PathBuf,
@@ -55,6 +60,10 @@ enum StackelbergCommand {
         /// The run folder.
         #[arg(long)]
         out: PathBuf,
+        /// What the attacker moves: `bat` or `arm` (see `pretrain`); a run started --from a
+        /// pre-training must name the pre-training's.
+        #[arg(long, value_enum, default_value = "bat")]
+        attacker_body: AttackerBody,
         /// Print the report as JSON.
         #[arg(long)]
         json: bool,
@@ -104,14 +113,14 @@ enum StackelbergCommand {
 
 pub fn run(args: Args) -> Result<(), String> {
     match args.command {
-        StackelbergCommand::Pretrain { seed, preset, games, out } => {
+        StackelbergCommand::Pretrain { seed, preset, games, attacker_body, out } => {
             let smoke = match preset.as_str() {
                 "full" => false,
                 "smoke" => true,
                 other => return Err(format!("--preset {other}: must be full or smoke")),
             };
             let bar = fencing_runtime::progress::Progress::new("pre-training", "games", u64::from(games) * PRETRAINING.len() as u64, fencing_runtime::progress::Display::for_command(false));
-            let last = pretrain(seed, games, smoke, &super::default_settings()?, &out, |round, p| match p {
+            let last = pretrain(seed, games, smoke, attacker_body, &super::default_settings()?, &out, |round, p| match p {
                 Progress::Game { record: r, resumed } => {
                     bar.inc(1);
                     tracing::info!(target: "fencing", "round {round} game {:>3}{}: attacker {:>6}, strikes {:>3}, updates {:>6}", r.game, if resumed { " (on record)" } else { "" }, r.attacker_score, r.strikes, r.updates);
@@ -121,7 +130,7 @@ pub fn run(args: Args) -> Result<(), String> {
             println!("pre-trained pair: {}", last.display());
             Ok(())
         }
-        StackelbergCommand::Train { configuration, seed, preset, games, from, out, json } => {
+        StackelbergCommand::Train { configuration, seed, preset, games, from, out, attacker_body, json } => {
             let mut config = match (preset.as_str(), &from) {
                 ("full", None) => RunConfig::full(&configuration, seed),
                 ("smoke", None) => RunConfig::smoke(&configuration, seed),
@@ -132,6 +141,7 @@ pub fn run(args: Args) -> Result<(), String> {
             if let Some(g) = games {
                 config.games = g;
             }
+            config.attacker_body = attacker_body;
             let bar = fencing_runtime::progress::Progress::new("stackelberg", "games", u64::from(config.games), fencing_runtime::progress::Display::for_command(json));
             let report = train(&config, &super::default_settings()?, &out, |p| match p {
                 Progress::Game { record: r, resumed } => {
@@ -149,8 +159,8 @@ pub fn run(args: Args) -> Result<(), String> {
             Ok(())
         }
         StackelbergCommand::Evaluate { run, defender, games, seed } => {
-            let (_, attacker, _) = load_actors(&run)?;
-            let e = evaluate(&attacker, &super::default_settings()?, &defender, games, seed)?;
+            let (_, attacker, config) = load_actors(&run)?;
+            let e = evaluate(&attacker, config.attacker_body, &super::default_settings()?, &defender, games, seed)?;
             write_evaluation(&run, &e)?;
             super::print_json(&e)
         }

@@ -126,6 +126,9 @@ pub enum ArmError {
     /// The home pose is out of the arm's reach.
     #[error("the home bat pose {0:?} is out of the arm's reach")]
     HomeUnreachable(Vec3),
+    /// An arm the arena cannot give (the attacker's arm with a bat unlike the robot's).
+    #[error("{0}")]
+    Config(String),
 }
 
 /// The defender's arm: hardware, model, limits, trajectory, law and watchdog.

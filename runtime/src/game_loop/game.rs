@@ -290,7 +290,7 @@ impl<H: ArmHardware> Game<H> {
     /// tick, as the emit phase moves it by its attacker policy's; false if no move is pending.
     pub fn attack(&mut self, action: Action) -> bool {
         let Some((_, next_tick_ns)) = self.pending_attack.take() else { return false };
-        self.person.apply_attack(&Ok(action), next_tick_ns);
+        self.person.apply_attack(&Ok(action), &self.robot, next_tick_ns);
         true
     }
 

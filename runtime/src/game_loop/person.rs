@@ -12,6 +12,8 @@ use fencing_policies::{Action, ActionScale, Observation, Policy, PolicyError};
 use fencing_tracking::{BatFilter, BatTrajectory, SimulatedTracker, TrackStatus, TrackerSample, TrackerSubscriber};
 use glamx::{DPose3, DQuat, DVec3};
 
+use super::attacker_arm::AttackerArm;
+
 /// What the loop knows of the person's bat at a tick.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PersonSense {
@@ -103,6 +105,8 @@ pub struct SimulatedPerson {
     target_centre_m: Vec3,
     samples: u64,
     attacker_failures: u64,
+    /// The attacker's own arm, if it has one: its action then drives the arm, not the bat.
+    arm: Option<Box<AttackerArm>>,
 }
 
 impl SimulatedPerson {
@@ -124,7 +128,23 @@ impl SimulatedPerson {
             target_centre_m: arena.target.centre_m,
             samples: 0,
             attacker_failures: 0,
+            arm: None,
         }
+    }
+
+    /// The same person with an arm of its own: its bat starts where the arm holds it (at the
+    /// arm's home pose, at `start_ns`) and moves by the arm's controller from then on.
+    pub fn with_arm(mut self, arm: AttackerArm, start_ns: u64) -> Self {
+        let start = arm.bat().ends;
+        self.motion = TrueMotion::new(self.motion.tip, start_ns as f64 * 1e-9, start);
+        self.previous = start;
+        self.arm = Some(Box::new(arm));
+        self
+    }
+
+    /// The attacker's own arm, if it has one.
+    pub fn arm(&self) -> Option<&AttackerArm> {
+        self.arm.as_deref()
     }
 
     /// The bat now (truth).
@@ -253,7 +273,7 @@ impl PersonSide {
         let Some(obs) = self.attacker_observation(defender, elapsed_fraction) else { return Ok(()) };
         let PersonSide::Simulated(p) = self else { return Ok(()) };
         let result = p.attacker.act(&obs);
-        self.apply_attack(&result, next_tick_ns);
+        self.apply_attack(&result, defender, next_tick_ns);
         result.map(|_| ())
     }
 
@@ -266,16 +286,24 @@ impl PersonSide {
 
     /// Move a synthetic person's bat for the tick at `next_tick_ns` by the attacker's `result`:
     /// the action applied to the bat at the attacker's scale, or, if it failed or is not finite,
-    /// the bat held where it is (and the failure counted).
-    pub fn apply_attack(&mut self, result: &Result<Action, PolicyError>, next_tick_ns: u64) {
+    /// the bat held where it is (and the failure counted). An attacker with an arm of its own
+    /// gives the action to the arm instead (re-scaled to the robot's scale; a failure is no
+    /// command, which the arm's watchdog judges), whose plant touches the robot's bat
+    /// `defender`.
+    pub fn apply_attack(&mut self, result: &Result<Action, PolicyError>, defender: &BatState, next_tick_ns: u64) {
         let PersonSide::Simulated(p) = self else { return };
         let bat = p.true_bat();
-        let next = match result {
-            Ok(action) if action.first_non_finite().is_none() => action.apply_to(&bat, ActionScale::ATTACKER),
+        let valid = match result {
+            Ok(action) if action.first_non_finite().is_none() => Some(action),
             _ => {
                 p.attacker_failures += 1;
-                bat
+                None
             }
+        };
+        let next = match (&mut p.arm, valid) {
+            (Some(arm), action) => arm.tick(action, defender).ends,
+            (None, Some(action)) => action.apply_to(&bat, ActionScale::ATTACKER),
+            (None, None) => bat,
         };
         p.previous = bat;
         p.motion.push(next_tick_ns as f64 * 1e-9, next);

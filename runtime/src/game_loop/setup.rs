@@ -10,6 +10,7 @@ use fencing_policies::{Library, LibraryError, Policy, Role};
 use fencing_tracking::{BatFilter, BatFilterConfig, SimulatedTracker, SimulatedTrackerConfig, TrackerMount};
 use glamx::{DPose3, DVec3};
 
+use super::attacker_arm::AttackerArm;
 use super::game::{Game, PacingPolicy};
 use super::person::{PersonSide, SimulatedPerson};
 use crate::controller::{arm::home_joint_angles, ArmConfig, ArmError, ArmParams, DefenderArm, SafetyLimits};
@@ -41,6 +42,33 @@ pub struct SimulationSettings {
     pub bat_contact: ContactModel,
     /// The arm's identified parameters (`fencing sysid fit`); `None`: the runtime's defaults.
     pub arm: Option<ArmParams>,
+    /// What the synthetic attacker moves: its bat alone (every synthetic player, and the person
+    /// model) or an arm of its own like the robot's (the seed's section 5.6).
+    pub attacker_body: AttackerBody,
+}
+
+/// What a synthetic attacker's action moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum AttackerBody {
+    /// The bat itself, kinematically, at the attacker's action scale (a person's hand: the
+    /// synthetic players and the person model bound their own motion).
+    #[default]
+    Bat,
+    /// The robot's arm mirrored across the target, under the robot's controller, limits and
+    /// plant, at the robot's action scale ([`super::attacker_arm`]): two arms of identical
+    /// capabilities, as the seed's section 5.6 has them.
+    Arm,
+}
+
+impl AttackerBody {
+    /// Its name on the command line and in records.
+    pub fn name(self) -> &'static str {
+        match self {
+            AttackerBody::Bat => "bat",
+            AttackerBody::Arm => "arm",
+        }
+    }
 }
 
 impl SimulationSettings {
@@ -49,7 +77,7 @@ impl SimulationSettings {
         let mount = TrackerMount::from_bat_config(&arena.attacker_bat, DPose3::from_parts(DVec3::new(0.04, 0.0, -0.25), glamx::DQuat::IDENTITY));
         let tracker = SimulatedTrackerConfig { mount, ..SimulatedTrackerConfig::default() };
         let filter = BatFilterConfig { mount, ..BatFilterConfig::default() };
-        Self { arena, rules, pacing: PacingPolicy::default(), tracker, filter, speed_scale: 1.0, plant: PlantKind::default(), bat_contact: ContactModel::FOAM_BATS, arm: None }
+        Self { arena, rules, pacing: PacingPolicy::default(), tracker, filter, speed_scale: 1.0, plant: PlantKind::default(), bat_contact: ContactModel::FOAM_BATS, arm: None, attacker_body: AttackerBody::Bat }
     }
 }
 
@@ -117,7 +145,11 @@ pub fn simulated_game_on<H: ArmHardware>(
     let tracker_config = SimulatedTrackerConfig { seed: derive_seed(seed, streams::TRACKER), start_time_ns: SIMULATION_START_NS, ..settings.tracker };
     let tracker = SimulatedTracker::new(tracker_config).map_err(|e| SetupError::Tracker(e.to_string()))?;
     let filter = BatFilter::new(settings.filter);
-    let person = SimulatedPerson::new(attacker, &settings.arena, tracker, filter, SIMULATION_START_NS, settings.rules.tick_s);
+    let mut person = SimulatedPerson::new(attacker, &settings.arena, tracker, filter, SIMULATION_START_NS, settings.rules.tick_s);
+    if settings.attacker_body == AttackerBody::Arm {
+        let arm = AttackerArm::new(&settings.arena, || simulated_arm(settings), settings.speed_scale)?;
+        person = person.with_arm(arm, SIMULATION_START_NS);
+    }
     let (sim, model, limits, config) = simulated_arm_parts(settings)?;
     let mut arm = DefenderArm::new(plant(sim), model, limits, config);
     arm.set_speed_scale(settings.speed_scale);
