@@ -119,6 +119,15 @@ pub struct RunConfig {
     /// the arm existed read as `bat`.
     #[serde(default)]
     pub attacker_body: AttackerBody,
+    /// The discount factor γ of the critic's target. MADDPG's published 0.95 (the seed gives
+    /// none) is a horizon of 0.2 s at 100 decisions a second; runs recorded before γ was a
+    /// setting read as 0.95.
+    #[serde(default = "default_gamma")]
+    pub gamma: f64,
+}
+
+fn default_gamma() -> f64 {
+    MaddpgConfig::default().gamma
 }
 
 impl RunConfig {
@@ -139,6 +148,7 @@ impl RunConfig {
             checkpoint_every: 10,
             init: None,
             attacker_body: AttackerBody::Bat,
+            gamma: default_gamma(),
         }
     }
 
@@ -171,7 +181,10 @@ impl RunConfig {
     }
 
     fn maddpg(&self) -> Result<MaddpgConfig, String> {
-        Ok(MaddpgConfig { actor_learning_rate: self.learning_rate, critic_learning_rate: self.learning_rate, actor_update: actor_update(&self.configuration, self.cg_iterations)?, ..MaddpgConfig::default() })
+        if !(self.gamma.is_finite() && (0.0..1.0).contains(&self.gamma)) {
+            return Err(format!("gamma {}: must be in [0, 1)", self.gamma));
+        }
+        Ok(MaddpgConfig { gamma: self.gamma, actor_learning_rate: self.learning_rate, critic_learning_rate: self.learning_rate, actor_update: actor_update(&self.configuration, self.cg_iterations)?, ..MaddpgConfig::default() })
     }
 
     /// The same run asked for more (or fewer) games: what may change between sessions.
@@ -452,7 +465,7 @@ pub const PRETRAINING: [(&str, Agent); 4] = [("1-attacker", Agent::Attacker), ("
 /// round starting from the one before; resumable round by round (each is a [`train`] run).
 /// Returns the last round's folder: the pre-trained pair that `RunConfig::coevolution` starts
 /// from.
-pub fn pretrain(seed: u64, games: u32, smoke: bool, attacker_body: AttackerBody, settings: &SimulationSettings, dir: &Path, mut progress: impl FnMut(&str, Progress<'_>)) -> Result<std::path::PathBuf, String> {
+pub fn pretrain(seed: u64, games: u32, smoke: bool, attacker_body: AttackerBody, gamma: f64, settings: &SimulationSettings, dir: &Path, mut progress: impl FnMut(&str, Progress<'_>)) -> Result<std::path::PathBuf, String> {
     let mut previous: Option<std::path::PathBuf> = None;
     for (k, (name, learner)) in PRETRAINING.into_iter().enumerate() {
         // A seed of its own per round: with the pre-training's seed in every round, each round
@@ -462,6 +475,7 @@ pub fn pretrain(seed: u64, games: u32, smoke: bool, attacker_body: AttackerBody,
             config = config.smoke_sized();
         }
         config.attacker_body = attacker_body;
+        config.gamma = gamma;
         let round = dir.join(name);
         train(&config, settings, &round, |p| progress(name, p))?;
         previous = Some(round);

@@ -94,6 +94,10 @@ fn a_configuration_that_is_not_one_is_refused() {
     let o = train(&dir, "la0-x", "1");
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("la0-x"));
+    // A discount factor that is no discount is refused by name.
+    let o = fencing(&["stackelberg", "train", "--preset", "smoke", "--gamma", "1", "--out", dir.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("gamma 1"), "{}", String::from_utf8_lossy(&o.stderr));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -136,9 +140,10 @@ fn a_run_of_two_arms_records_its_attacker_body_and_is_evaluated_and_exported_wit
     let dir = std::env::temp_dir().join(format!("fencing-stackelberg-arm-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let run = dir.join("run");
-    ok(&fencing(&["stackelberg", "train", "--preset", "smoke", "--seed", "2", "--configuration", "la1-50", "--games", "1", "--attacker-body", "arm", "--out", run.to_str().unwrap()]));
+    ok(&fencing(&["stackelberg", "train", "--preset", "smoke", "--seed", "2", "--configuration", "la1-50", "--games", "1", "--attacker-body", "arm", "--gamma", "0.99", "--out", run.to_str().unwrap()]));
     let config: serde_json::Value = serde_json::from_slice(&std::fs::read(run.join("config.json")).unwrap()).unwrap();
     assert_eq!(config["attacker_body"], "arm");
+    assert_eq!(config["gamma"], 0.99);
     let g = games(&run);
     assert_eq!(g.len(), 1);
     // The attacker's arm cannot cross its safety line, so a game of two arms is a game (it was

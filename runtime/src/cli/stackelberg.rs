@@ -34,6 +34,9 @@ enum StackelbergCommand {
         /// arm like the robot's, mirrored across the target: the seed's 5.6).
         #[arg(long, value_enum, default_value = "bat")]
         attacker_body: AttackerBody,
+        /// The critic's discount factor γ (MADDPG's published 0.95: a 0.2 s horizon at 100 Hz).
+        #[arg(long, default_value_t = 0.95)]
+        gamma: f64,
         /// The pre-training's folder.
         #[arg(long)]
         out: PathBuf,
@@ -64,6 +67,9 @@ enum StackelbergCommand {
         /// pre-training must name the pre-training's.
         #[arg(long, value_enum, default_value = "bat")]
         attacker_body: AttackerBody,
+        /// The critic's discount factor γ (MADDPG's published 0.95: a 0.2 s horizon at 100 Hz).
+        #[arg(long, default_value_t = 0.95)]
+        gamma: f64,
         /// Print the report as JSON.
         #[arg(long)]
         json: bool,
@@ -113,14 +119,14 @@ enum StackelbergCommand {
 
 pub fn run(args: Args) -> Result<(), String> {
     match args.command {
-        StackelbergCommand::Pretrain { seed, preset, games, attacker_body, out } => {
+        StackelbergCommand::Pretrain { seed, preset, games, attacker_body, gamma, out } => {
             let smoke = match preset.as_str() {
                 "full" => false,
                 "smoke" => true,
                 other => return Err(format!("--preset {other}: must be full or smoke")),
             };
             let bar = fencing_runtime::progress::Progress::new("pre-training", "games", u64::from(games) * PRETRAINING.len() as u64, fencing_runtime::progress::Display::for_command(false));
-            let last = pretrain(seed, games, smoke, attacker_body, &super::default_settings()?, &out, |round, p| match p {
+            let last = pretrain(seed, games, smoke, attacker_body, gamma, &super::default_settings()?, &out, |round, p| match p {
                 Progress::Game { record: r, resumed } => {
                     bar.inc(1);
                     tracing::info!(target: "fencing", "round {round} game {:>3}{}: attacker {:>6}, strikes {:>3}, updates {:>6}", r.game, if resumed { " (on record)" } else { "" }, r.attacker_score, r.strikes, r.updates);
@@ -130,7 +136,7 @@ pub fn run(args: Args) -> Result<(), String> {
             println!("pre-trained pair: {}", last.display());
             Ok(())
         }
-        StackelbergCommand::Train { configuration, seed, preset, games, from, out, attacker_body, json } => {
+        StackelbergCommand::Train { configuration, seed, preset, games, from, out, attacker_body, gamma, json } => {
             let mut config = match (preset.as_str(), &from) {
                 ("full", None) => RunConfig::full(&configuration, seed),
                 ("smoke", None) => RunConfig::smoke(&configuration, seed),
@@ -142,6 +148,7 @@ pub fn run(args: Args) -> Result<(), String> {
                 config.games = g;
             }
             config.attacker_body = attacker_body;
+            config.gamma = gamma;
             let bar = fencing_runtime::progress::Progress::new("stackelberg", "games", u64::from(config.games), fencing_runtime::progress::Display::for_command(json));
             let report = train(&config, &super::default_settings()?, &out, |p| match p {
                 Progress::Game { record: r, resumed } => {
