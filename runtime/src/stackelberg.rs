@@ -214,6 +214,13 @@ pub struct GameRecord {
     pub correction_norm: Option<f64>,
     /// Its conjugate-gradient residual (0 for MADDPG).
     pub cg_residual: Option<f64>,
+    /// The norm of its protector's ascent direction (for a leading protector, the total
+    /// derivative), before clipping; none in records from before it was kept.
+    #[serde(default)]
+    pub protector_step_norm: Option<f64>,
+    /// The same for the attacker.
+    #[serde(default)]
+    pub attacker_step_norm: Option<f64>,
     /// Wall time of the game and its updates, seconds.
     pub wall_s: f64,
 }
@@ -438,6 +445,8 @@ pub fn train(config: &RunConfig, settings: &SimulationSettings, dir: &Path, mut 
             mean_q: last.map(|s| s.mean_q),
             correction_norm: last.map(|s| s.correction_norm),
             cg_residual: last.map(|s| s.cg_residual),
+            protector_step_norm: last.map(|s| s.protector_grad_norm),
+            attacker_step_norm: last.map(|s| s.attacker_grad_norm),
             wall_s: start.elapsed().as_secs_f64(),
         };
         games_file.write_all((serde_json::to_string(&record).map_err(|e| e.to_string())? + "\n").as_bytes()).map_err(|e| io_error(&games_path, e))?;

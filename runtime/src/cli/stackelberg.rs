@@ -154,8 +154,9 @@ pub fn run(args: Args) -> Result<(), String> {
                 Progress::Game { record: r, resumed } => {
                     bar.inc(1);
                     let f = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.4}"));
-                    tracing::info!(target: "fencing", "game {:>4}{}: attacker {:>6}, strikes {:>3}, updates {:>6}, critic loss {}, J {}, correction {}, cg residual {}, {:.1} s",
-                        r.game, if resumed { " (on record)" } else { "" }, r.attacker_score, r.strikes, r.updates, f(r.critic_loss), f(r.mean_q), f(r.correction_norm), f(r.cg_residual), r.wall_s);
+                    let g = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.2e}"));
+                    tracing::info!(target: "fencing", "game {:>4}{}: attacker {:>6}, strikes {:>3}, updates {:>6}, critic loss {}, J {}, steps {} / {}, correction {}, cg residual {}, {:.1} s",
+                        r.game, if resumed { " (on record)" } else { "" }, r.attacker_score, r.strikes, r.updates, f(r.critic_loss), f(r.mean_q), g(r.protector_step_norm), g(r.attacker_step_norm), g(r.correction_norm), g(r.cg_residual), r.wall_s);
                 }
             })?;
             bar.finish();

@@ -286,7 +286,7 @@ mod tests {
     use super::*;
 
     fn record(game: u32, attacker_score: i64) -> GameRecord {
-        GameRecord { game, seed: 0, attacker_score, strikes: 0, updates: 0, critic_loss: None, mean_q: None, correction_norm: None, cg_residual: None, wall_s: 0.0 }
+        GameRecord { game, seed: 0, attacker_score, strikes: 0, updates: 0, critic_loss: None, mean_q: None, correction_norm: None, cg_residual: None, protector_step_norm: None, attacker_step_norm: None, wall_s: 0.0 }
     }
 
     fn run(configuration: &str, seed: u64, scores: &[i64], eval: Option<(f64, f64)>) -> Run {

@@ -685,7 +685,13 @@ impl PersonModel {
         let need = lerp(0.20, -0.10, a) + self.margin_bias_s + if wait { 0.1 } else { 0.0 } - if self.episode.feinted { 0.1 } else { 0.0 };
         let clearance_needed = lerp(0.05, 0.015, a);
         let open = o.clearance_m >= clearance_needed && o.margin_s >= need;
-        let impatient = self.episode.feinted || waited > style.patience_s * (1.5 - a) * self.tr.patience_scale;
+        // A lure counts as no feint: it strikes only into the opening it made. (Striking after it
+        // whatever the clearance, as after a feint, the person struck past the robot's bat it had
+        // just drawn over to the bait, at −8 cm of clearance at the median, and the threat rule
+        // called every such strike off two to eight ticks in: five persons made to lure every turn
+        // scored 38 a game against the heuristic, and 434 once the strike waited for the opening.)
+        let lured = self.episode.lured.is_some();
+        let impatient = (self.episode.feinted && !lured) || waited > style.patience_s * (1.5 - a) * self.tr.patience_scale;
         self.last_opening = OpeningSeen { at_s: self.t_s, clearance_m: o.clearance_m, clearance_needed_m: clearance_needed, margin_s: o.margin_s, margin_needed_s: need, open, impatient };
         if self.episode.tactic == Tactic::Lure && self.episode.lured.is_none() {
             let side = self.lure_side(robot);
