@@ -507,6 +507,49 @@ pub fn calibrate(config: &CalibrationConfig, library: &Library, settings: &Simul
 mod tests {
     use super::*;
 
+    /// A person of the shipped population who lures on every turn: games against the heuristic
+    /// on the simulated arm, as one session.
+    fn lurer_scores(games: u32, seed: u64) -> Vec<i64> {
+        use crate::game_loop::setup::{simulated_game, SimulationSettings, SIMULATION_START_NS};
+        use crate::game_loop::{play, BufferSink, SimulatedClock};
+        use fencing_game::{Arena, Rules};
+        use fencing_policies::attackers::PersonModel;
+        use fencing_policies::{Policy, Role};
+        let arena = Arena::default();
+        let settings = SimulationSettings::new(arena, Rules::default());
+        let library = Library::shipped();
+        let mut traits = library.person_population().draw(seed);
+        // The lure valued far above every other tactic, and no exploring: every turn a lure.
+        traits.tactic_prior_points_per_s = [-1000.0, -1000.0, -1000.0, -1000.0, -1000.0, 1000.0];
+        traits.exploration = 0.0;
+        let mut attacker: Box<dyn Policy> = Box::new(PersonModel::with_traits(&arena, traits, settings.rules.tick_s as f32));
+        let mut defender = library.instantiate("heuristic", Role::Defender, &arena, 0.01).expect("the heuristic");
+        let mut scores = Vec::new();
+        for g in 0..games {
+            let mut game = simulated_game(&settings, defender, attacker, crate::game_loop::setup::derive_seed(seed, u64::from(g))).expect("a game");
+            play(&mut game, &mut SimulatedClock::starting_at(SIMULATION_START_NS), &mut BufferSink::with_capacity(0));
+            let (summary, d, a) = game.finish();
+            scores.push(summary.score.total);
+            defender = d;
+            attacker = a.expect("a simulated game has an attacker");
+        }
+        scores
+    }
+
+    #[test]
+    fn a_lure_pays_against_a_robot_that_follows_the_bait() {
+        // The heuristic puts its bat between the target and the person's bat, and the arm is slow
+        // to come back: a lure to one side leaves the far side open for a while. A person who
+        // lures and then strikes only into what opened scores; one who struck past the robot's
+        // bat it had just drawn over, whatever the clearance, was called off ticks into every
+        // strike (five such persons scored 38 a game; 434 with the strike into the opening).
+        let scores: Vec<i64> = (1..=3).flat_map(|p| lurer_scores(4, 100 + p)).collect();
+        let mean = scores.iter().sum::<i64>() as f64 / scores.len() as f64;
+        println!("a lurer's scores: {scores:?}, mean {mean}");
+        // Measured on these 12 games: 3.3 a game with the old strike, 272.9 with this one.
+        assert!(mean > 150.0, "a lurer's mean score {mean} over {scores:?}");
+    }
+
     #[test]
     fn study_figures_are_the_textbook_ones() {
         // Two persons, three games: scores rise by 10 a game for one, fall by 10 for the other.
