@@ -2,13 +2,15 @@
 //! (this is how the README's "the belief of the invisible target drifted" was found):
 //!
 //! ```sh
-//! cargo run --release --example person_trace -- OUT.csv [PERSONS] [SPEED_SCALE] [DEFENDER] [POPULATION.toml]
+//! cargo run --release --example person_trace -- OUT.csv [PERSONS] [SPEED_SCALE] [DEFENDER] [POPULATION.toml|-] [TACTIC]
 //! python3 runtime/scripts/person_trace_summary.py OUT.csv
 //! ```
 //!
 //! Each person (traits from seed 100 + p) plays ten games in a row against the defender (default
 //! the heuristic) on the simulated arm at the speed scale (default 1), drawn from the population
-//! file (default the shipped one). One row per played tick: the true bats' ends, the official
+//! file (default the shipped one, also for `-`). With TACTIC (stab, slash, feint, evasive, wait,
+//! lure) the same persons are devoted to that tactic (`PersonTraits::devoted_to`: they play it on
+//! every turn). The mean score over every game goes to stderr last. One row per played tick: the true bats' ends, the official
 //! (tracker-estimated) and true contacts, the score change, and what the person was doing: its
 //! phase, tactic and where its planned motion ends. Each game's score and the person's record
 //! (traits, learned state) go to stderr.
@@ -17,10 +19,10 @@ use std::io::Write;
 use std::sync::{Arc, Mutex};
 
 use fencing_game::{Arena, BatEnds, Rules, TickEvents, Vec3};
-use fencing_policies::attackers::person::OpeningSeen;
+use fencing_policies::attackers::person::{OpeningSeen, Tactic};
 use fencing_policies::attackers::{PersonModel, PersonPopulation};
 use fencing_policies::{Action, Library, Observation, Policy, PolicyError, Role};
-use fencing_runtime::game_loop::setup::{policies, simulated_game, SimulationSettings, SIMULATION_START_NS};
+use fencing_runtime::game_loop::setup::{derive_seed, policies, simulated_game, streams, SimulationSettings, SIMULATION_START_NS};
 use fencing_runtime::game_loop::{play, BufferSink, SimulatedClock};
 use fencing_runtime::simulate::game_seed;
 
@@ -62,14 +64,18 @@ impl Policy for Traced {
 
 fn main() -> Result<(), String> {
     let args: Vec<String> = std::env::args().collect();
-    let usage = "usage: person_trace OUT.csv [PERSONS] [SPEED_SCALE] [DEFENDER] [POPULATION.toml]";
+    let usage = "usage: person_trace OUT.csv [PERSONS] [SPEED_SCALE] [DEFENDER] [POPULATION.toml|-] [TACTIC]";
     let out_path = args.get(1).ok_or(usage)?;
     let persons: u64 = args.get(2).map(|s| s.parse().map_err(|e| format!("PERSONS {s:?}: {e}"))).transpose()?.unwrap_or(3);
     let speed: f64 = args.get(3).map(|s| s.parse().map_err(|e| format!("SPEED_SCALE {s:?}: {e}"))).transpose()?.unwrap_or(1.0);
     let defender_name = args.get(4).cloned().unwrap_or_else(|| "heuristic".into());
-    let population = match args.get(5) {
+    let population = match args.get(5).filter(|f| f.as_str() != "-") {
         Some(f) => PersonPopulation::load(std::path::Path::new(f)).map_err(|e| e.to_string())?,
         None => PersonPopulation::fitted(),
+    };
+    let devoted = match args.get(6) {
+        Some(name) => Some(Tactic::ALL.into_iter().find(|t| t.name() == name).ok_or_else(|| format!("TACTIC {name:?}: one of stab, slash, feint, evasive, wait, lure"))?),
+        None => None,
     };
     let library = Library::shipped();
     let mut settings = SimulationSettings::new(Arena::default(), Rules::default());
@@ -78,10 +84,17 @@ fn main() -> Result<(), String> {
     let mut out = std::io::BufWriter::new(file);
     let io = |e: std::io::Error| format!("{out_path}: {e}");
     writeln!(out, "person,game,tick,atx,aty,atz,agx,agy,agz,dtx,dty,dtz,dgx,dgy,dgz,a_in,d_in,touch,delta,tin,ttouch,phase,tactic,gx,gy,gz,op_at,op_clear,op_clear_need,op_margin,op_margin_need,op_open,op_impatient").map_err(io)?;
+    let mut totals = Vec::new();
     for p in 0..persons {
         let (mut defender, _) = policies(&library, &settings, &defender_name, "person").map_err(|e| e.to_string())?;
         let log: Log = Arc::new(Mutex::new(Vec::new()));
-        let mut attacker: Box<dyn Policy> = Box::new(Traced { inner: PersonModel::new(&settings.arena, &population, settings.rules.tick_s as f32), log: log.clone() });
+        let tick_s = settings.rules.tick_s as f32;
+        let inner = match devoted {
+            // The person the first game's reset would draw (its attacker seed), devoted.
+            Some(t) => PersonModel::with_traits(&settings.arena, population.draw(derive_seed(game_seed(100 + p, 0), streams::ATTACKER)).devoted_to(t), tick_s),
+            None => PersonModel::new(&settings.arena, &population, tick_s),
+        };
+        let mut attacker: Box<dyn Policy> = Box::new(Traced { inner, log: log.clone() });
         for g in 0..10u32 {
             let seed = game_seed(100 + p, g);
             log.lock().map_err(|e| e.to_string())?.clear();
@@ -111,6 +124,7 @@ fn main() -> Result<(), String> {
                 .map_err(io)?;
             }
             eprintln!("person {p} game {g}: {}", summary.score.total);
+            totals.push(summary.score.total);
             let (_, d, a) = game.finish();
             defender = d;
             attacker = a.ok_or("a simulated game hands its attacker back")?;
@@ -119,5 +133,7 @@ fn main() -> Result<(), String> {
             }
         }
     }
+    let mean = totals.iter().sum::<i64>() as f64 / totals.len().max(1) as f64;
+    eprintln!("mean score {mean:.1} over {} games{}", totals.len(), devoted.map_or(String::new(), |t| format!(", every turn {}", t.name())));
     out.flush().map_err(io)
 }

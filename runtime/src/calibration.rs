@@ -513,15 +513,13 @@ mod tests {
         use crate::game_loop::setup::{simulated_game, SimulationSettings, SIMULATION_START_NS};
         use crate::game_loop::{play, BufferSink, SimulatedClock};
         use fencing_game::{Arena, Rules};
+        use fencing_policies::attackers::person::Tactic;
         use fencing_policies::attackers::PersonModel;
         use fencing_policies::{Policy, Role};
         let arena = Arena::default();
         let settings = SimulationSettings::new(arena, Rules::default());
         let library = Library::shipped();
-        let mut traits = library.person_population().draw(seed);
-        // The lure valued far above every other tactic, and no exploring: every turn a lure.
-        traits.tactic_prior_points_per_s = [-1000.0, -1000.0, -1000.0, -1000.0, -1000.0, 1000.0];
-        traits.exploration = 0.0;
+        let traits = library.person_population().draw(seed).devoted_to(Tactic::Lure);
         let mut attacker: Box<dyn Policy> = Box::new(PersonModel::with_traits(&arena, traits, settings.rules.tick_s as f32));
         let mut defender = library.instantiate("heuristic", Role::Defender, &arena, 0.01).expect("the heuristic");
         let mut scores = Vec::new();
@@ -542,7 +540,8 @@ mod tests {
         // to come back: a lure to one side leaves the far side open for a while. A person who
         // lures and then strikes only into what opened scores; one who struck past the robot's
         // bat it had just drawn over, whatever the clearance, was called off ticks into every
-        // strike (five such persons scored 38 a game; 434 with the strike into the opening).
+        // strike (the trace's five such persons scored −1.4 a game; 416.9 with the strike into
+        // the opening).
         let scores: Vec<i64> = (1..=3).flat_map(|p| lurer_scores(4, 100 + p)).collect();
         let mean = scores.iter().sum::<i64>() as f64 / scores.len() as f64;
         println!("a lurer's scores: {scores:?}, mean {mean}");

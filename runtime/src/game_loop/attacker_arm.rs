@@ -98,19 +98,17 @@ pub struct AttackerArm {
 }
 
 impl AttackerArm {
-    /// The attacker's arm for a game of `arena`, built as `robot_arm` builds the robot's (the
-    /// plant, its parameters, the controller's gains), at its home pose, at `speed_scale`.
-    /// The arena's two bats must be alike (the arm holds the attacker's bat by the robot's
-    /// gripper model): a different attacker bat is refused.
-    pub fn new(arena: &Arena, robot_arm: impl FnOnce() -> Result<DefenderArm, ArmError>, speed_scale: f64) -> Result<Self, ArmError> {
+    /// The attacker's arm for a game of `arena`: `arm` is an arm built as the robot's is (the
+    /// plant, its parameters, the controller's gains, the speed scale), at its home pose, and
+    /// runs in the mirror world. The arena's two bats must be alike (the arm holds the
+    /// attacker's bat by the robot's gripper model): a different attacker bat is refused.
+    pub fn new(arena: &Arena, arm: DefenderArm) -> Result<Self, ArmError> {
         if arena.attacker_bat != arena.defender_bat {
             return Err(ArmError::Config(format!(
                 "the attacker's arm holds a bat like the robot's; the arena's attacker bat {:?} differs from its defender bat {:?}",
                 arena.attacker_bat, arena.defender_bat
             )));
         }
-        let mut arm = robot_arm()?;
-        arm.set_speed_scale(speed_scale);
         let mirror = Mirror::of_arena(arena);
         let ends = mirror.ends(&arm.bat_ends());
         Ok(Self { arm, mirror, bat_radius_m: f64::from(arena.defender_bat.radius_m), last: BatState::at_rest(ends) })
@@ -119,11 +117,6 @@ impl AttackerArm {
     /// The bat now, world frame.
     pub fn bat(&self) -> BatState {
         self.last
-    }
-
-    /// The arm in its mirror world (its joint state, limits and interventions).
-    pub fn arm(&self) -> &DefenderArm {
-        &self.arm
     }
 
     /// One tick: the robot's bat `defender` (world frame) is what the plant touches; `action`
@@ -215,7 +208,7 @@ mod tests {
     fn a_still_action_leaves_the_arm_still_and_an_action_moves_its_bat_the_way_it_asks() {
         let arena = Arena::default();
         let settings = SimulationSettings::new(arena, Rules::default());
-        let mut arm = AttackerArm::new(&arena, || crate::game_loop::setup::simulated_arm(&settings), 1.0).expect("an arm");
+        let mut arm = AttackerArm::new(&arena, crate::game_loop::setup::simulated_arm(&settings).expect("the robot's arm")).expect("an arm");
         let far = BatState::at_rest(BatEnds::new(Vec3::new(-0.5, 0.8, 0.3), Vec3::new(-0.5, 0.8, -0.4)));
         let start = arm.bat().ends.centre();
         for _ in 0..50 {
@@ -249,7 +242,7 @@ mod tests {
         let arena = Arena::default();
         let settings = SimulationSettings::new(arena, Rules::default());
         let mirror = Mirror::of_arena(&arena);
-        let mut attacker = AttackerArm::new(&arena, || crate::game_loop::setup::simulated_arm(&settings), 1.0).expect("an arm");
+        let mut attacker = AttackerArm::new(&arena, crate::game_loop::setup::simulated_arm(&settings).expect("the robot's arm")).expect("an arm");
         let mut robot = crate::game_loop::setup::simulated_arm(&settings).expect("the robot's arm");
         let far = BatState::at_rest(BatEnds::new(Vec3::new(-0.5, 0.8, 0.3), Vec3::new(-0.5, 0.8, -0.4)));
         robot.hardware_mut().set_person_bat(Some(&mirror.state(&far)), 0.03);
@@ -277,8 +270,8 @@ mod tests {
         // person's side, as far beyond the target.
         let base = m.point(arena.robot_base_position_m);
         assert!((base.x - 2.0 * c.x).abs() < 1e-6 && (base.y - arena.robot_base_position_m.y).abs() < 1e-6);
-        // A rotation about the normal seen in the mirror turns the other way; one about an
-        // axis in the mirror's plane keeps its axis reflected... and turns the other way too.
+        // A turn about the mirror's normal keeps its axis and sense; a turn about an axis in
+        // the mirror's plane is reversed.
         let n = arena.safety_line.normal;
         assert!((m.axial(n) - n).length() < 1e-6, "a turn about the mirror's normal is unchanged");
         assert!((m.axial(Vec3::Z) + Vec3::Z).length() < 1e-6, "a turn about an axis in the plane is reversed");

@@ -142,11 +142,6 @@ impl SimulatedPerson {
         self
     }
 
-    /// The attacker's own arm, if it has one.
-    pub fn arm(&self) -> Option<&AttackerArm> {
-        self.arm.as_deref()
-    }
-
     /// The bat now (truth).
     pub fn true_bat(&self) -> BatEnds {
         self.motion.at(0).1

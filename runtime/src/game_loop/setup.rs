@@ -147,7 +147,9 @@ pub fn simulated_game_on<H: ArmHardware>(
     let filter = BatFilter::new(settings.filter);
     let mut person = SimulatedPerson::new(attacker, &settings.arena, tracker, filter, SIMULATION_START_NS, settings.rules.tick_s);
     if settings.attacker_body == AttackerBody::Arm {
-        let arm = AttackerArm::new(&settings.arena, || simulated_arm(settings), settings.speed_scale)?;
+        let mut arm = simulated_arm(settings)?;
+        arm.set_speed_scale(settings.speed_scale);
+        let arm = AttackerArm::new(&settings.arena, arm)?;
         person = person.with_arm(arm, SIMULATION_START_NS);
     }
     let (sim, model, limits, config) = simulated_arm_parts(settings)?;

@@ -689,7 +689,8 @@ impl PersonModel {
         // whatever the clearance, as after a feint, the person struck past the robot's bat it had
         // just drawn over to the bait, at −8 cm of clearance at the median, and the threat rule
         // called every such strike off two to eight ticks in: five persons made to lure every turn
-        // scored 38 a game against the heuristic, and 434 once the strike waited for the opening.)
+        // scored −1.4 a game against the heuristic, and 416.9 once the strike waited for the
+        // opening: `examples/person_trace.rs` with TACTIC lure.)
         let lured = self.episode.lured.is_some();
         let impatient = (self.episode.feinted && !lured) || waited > style.patience_s * (1.5 - a) * self.tr.patience_scale;
         self.last_opening = OpeningSeen { at_s: self.t_s, clearance_m: o.clearance_m, clearance_needed_m: clearance_needed, margin_s: o.margin_s, margin_needed_s: need, open, impatient };

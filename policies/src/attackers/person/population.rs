@@ -412,3 +412,13 @@ pub struct PersonTraits {
     /// Patience for an opening, as a multiple of each tactic's.
     pub patience_scale: f32,
 }
+
+impl PersonTraits {
+    /// The same person devoted to one tactic: it values `tactic` far above every other and
+    /// never explores, so it plays `tactic` on every turn (for traces and tests of one tactic).
+    pub fn devoted_to(self, tactic: super::Tactic) -> Self {
+        let mut prior = [-1000.0; super::tactics::TACTICS];
+        prior[tactic.index()] = 1000.0;
+        Self { tactic_prior_points_per_s: prior, exploration: 0.0, ..self }
+    }
+}
