@@ -11,8 +11,10 @@ fi
 "$VENV/bin/pip" install -q --disable-pip-version-check -r python/requirements-test.txt
 VIRTUAL_ENV="$(cd "$VENV" && pwd)" PATH="$(cd "$VENV" && pwd)/bin:$PATH" \
   "$VENV/bin/maturin" develop --quiet --manifest-path python/Cargo.toml --locked
-# The ONNX round trip runs the fencing binary: built as the workspace's tests build it (the same
-# packages selected, so the same features: already fresh after `cargo test --workspace`).
-cargo build --quiet --locked --workspace --bins
+# The ONNX round trip runs the fencing binary: built as the workspace's tests build it, by the
+# same command, so with the same features (dev-dependencies included) and fresh after `cargo test
+# --workspace`. (`cargo build --workspace --bins` resolves features without the dev-dependencies
+# and compiled nalgebra, parry, rapier and the runtime again: 4 minutes of a cold `.ci/run`.)
+cargo test --quiet --locked --workspace --no-run
 FENCING_BIN="$(cd "${CARGO_TARGET_DIR:-target}" && pwd)/debug/fencing" \
   "$VENV/bin/python" -m pytest -q python/tests "$@"

@@ -435,9 +435,25 @@ pub fn calibrate(config: &CalibrationConfig, library: &Library, settings: &Simul
         synthetic_study(&lib, settings, defender, config.persons, config.games, seed).map(|s| study_stats(&s))
     };
 
-    let mut index = 0usize;
-    let mut resumed = 0usize;
-    let mut best_eval: Option<Evaluation> = None;
+    // The start is candidate 0 (appended to the record like any other): a search that finds
+    // nothing better returns the population it began from. (It used to return its best
+    // candidate even when that fitted worse than the start, whose study was played only
+    // afterwards, for the report.)
+    let (start_eval, start_resumed) = match record.get(&start_point) {
+        Some(e) => (e.clone(), true),
+        None => {
+            let stats = study(&base, &config.defender, config.seed)?;
+            let objective = stats.objective(&STUDY_TWO, &TOLERANCES);
+            let e = Evaluation { index: 0, generation: 0, x: start_point.clone(), objective, stats };
+            record.append(&e)?;
+            (e, false)
+        }
+    };
+    progress(Progress::Evaluated { evaluation: &start_eval, resumed: start_resumed, best: start_eval.objective });
+    let mut index = 1usize;
+    let mut resumed = usize::from(start_resumed);
+    let mut best_eval = start_eval.clone();
+    let mut best_is_start = true;
     let mut es = CmaEs::new(&start_point, config.sigma0, config.candidates as usize, config.seed);
     for generation in 0..config.generations {
         let candidates = es.ask();
@@ -456,29 +472,17 @@ pub fn calibrate(config: &CalibrationConfig, library: &Library, settings: &Simul
             };
             index += 1;
             resumed += usize::from(was_resumed);
-            if best_eval.as_ref().is_none_or(|b| evaluation.objective < b.objective) {
-                best_eval = Some(evaluation.clone());
+            if evaluation.objective < best_eval.objective {
+                best_eval = evaluation.clone();
+                best_is_start = false;
             }
-            let best = best_eval.as_ref().map_or(f64::INFINITY, |b| b.objective);
-            progress(Progress::Evaluated { evaluation: &evaluation, resumed: was_resumed, best });
+            progress(Progress::Evaluated { evaluation: &evaluation, resumed: was_resumed, best: best_eval.objective });
             values.push(evaluation.objective);
         }
         es.tell(&values);
     }
-    if config.generations == 0 {
-        // No search: the starting population's studies alone (a synthetic study two of a given
-        // population, at a given speed scale).
-        let stats = study(&base, &config.defender, config.seed)?;
-        let objective = stats.objective(&STUDY_TWO, &TOLERANCES);
-        let e = Evaluation { index: 0, generation: 0, x: start_point.clone(), objective, stats };
-        progress(Progress::Evaluated { evaluation: &e, resumed: false, best: objective });
-        index = 1;
-        best_eval = Some(e);
-    }
-    let best_eval = best_eval.ok_or("no candidate was evaluated")?;
-    let population = if config.generations == 0 { base } else { population_at(&base, &best_eval.x) };
-    // Without a search the one candidate is the start: its study is not played twice.
-    let start = if config.generations == 0 { best_eval.stats.clone() } else { study(&base, &config.defender, config.seed)? };
+    let population = if best_is_start { base } else { population_at(&base, &best_eval.x) };
+    let start = start_eval.stats;
     progress(Progress::Study { what: "start", stats: &start });
     let validation = study(&population, &config.defender, config.validation_seed)?;
     progress(Progress::Study { what: "validation", stats: &validation });
