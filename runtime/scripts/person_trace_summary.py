@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Summarise a person_trace CSV (runtime/examples/person_trace.rs): where a game's 20 s go.
 
-    python3 runtime/scripts/person_trace_summary.py OUT.csv
+    python3 runtime/scripts/person_trace_summary.py OUT.csv [--by-game]
 
 Prints, per game on average: the seconds spent in each phase of the person model and the penalty
 points taken in each, the entries
@@ -125,7 +125,34 @@ def openings(games):
           f"median margin {med('op_margin'):.3f} s (demanded {med('op_margin_need'):.3f})")
 
 
+def by_game(path):
+    """Per game of the session (0 = the first): the mean score, and for each tactic the share of
+    the played ticks it was in play and the points made under it, per person."""
+    ticks = collections.defaultdict(collections.Counter)
+    points = collections.defaultdict(collections.Counter)
+    totals = collections.defaultdict(int)
+    with open(path, newline="") as f:
+        for r in csv.DictReader(f):
+            g = int(r["game"])
+            d = int(float(r["delta"]))
+            ticks[g][r["tactic"]] += 1
+            points[g][r["tactic"]] += d
+            totals[(r["person"], g)] += d
+    if not ticks:
+        sys.exit(f"{path}: no rows")
+    names = ["stab", "slash", "feint", "evasive", "wait", "lure"]
+    print("game   mean  " + "  ".join(f"{n:>14}" for n in names) + "   (share of time, points a game)")
+    for g in sorted(ticks):
+        persons = [s for (p, gg), s in totals.items() if gg == g]
+        all_ticks = sum(ticks[g].values())
+        cells = [f"{100 * ticks[g][n] / all_ticks:5.1f}% {points[g][n] / len(persons):+7.1f}" for n in names]
+        print(f"{g:4d} {sum(persons) / len(persons):6.1f}  " + "  ".join(cells))
+
+
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
+    if len(sys.argv) == 3 and sys.argv[2] == "--by-game":
+        by_game(sys.argv[1])
+    elif len(sys.argv) == 2:
+        main(sys.argv[1])
+    else:
         sys.exit(__doc__)
-    main(sys.argv[1])
