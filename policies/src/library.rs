@@ -47,6 +47,12 @@ pub struct LibraryEntry {
     pub style: String,
     /// Where it comes from (training seed and commit, or the source file).
     pub provenance: String,
+    /// The entry whose network this file's is, weight for weight (ONNX entries only): a copy,
+    /// which Algorithm 3 can hand out (a phase-two run's last block draws the attacker it trains
+    /// against from the run's history, which begins with the warm-start attacker).
+    /// `policies/tests/library.rs` checks it against the files' weights both ways.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub same_weights_as: Option<String>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -159,6 +165,12 @@ impl Library {
             if !seen.insert(e.name.clone()) {
                 return Err(entry_error(&e.name, "listed twice".into()));
             }
+            if let Some(other) = &e.same_weights_as {
+                let valid = e.kind == EntryKind::Onnx && manifest.policy.iter().any(|o| &o.name == other && o.name != e.name && o.kind == EntryKind::Onnx && o.role == e.role);
+                if !valid {
+                    return Err(entry_error(&e.name, format!("`same_weights_as = {other:?}`: an onnx entry's field, naming another onnx {} of the manifest", e.role)));
+                }
+            }
             match e.kind {
                 EntryKind::Builtin => {
                     let known = match e.role {
@@ -212,6 +224,49 @@ impl Library {
             name: name.to_owned(),
             known: self.entries.iter().map(|e| e.name.as_str()).collect::<Vec<_>>().join(", "),
         })
+    }
+
+    /// Check that two ONNX entries hold the same network (every initialiser of their graphs
+    /// equal) exactly when the manifest says one is a copy of the other (`same_weights_as`,
+    /// followed to its end), and that a copy's provenance names what it copies. The library of
+    /// b7a8cbc shipped `characterized-1-attacker` as "phase-two run 5" with the weights of
+    /// `warm-start-attacker`, unsaid.
+    pub fn check_copies(&self) -> Result<(), LibraryError> {
+        let error = |name: &str, reason: String| LibraryError::Entry { path: self.manifest_path.clone(), name: name.to_owned(), reason };
+        let origin = |name: &str| -> Result<String, LibraryError> {
+            let mut at = name.to_owned();
+            for _ in 0..=self.entries.len() {
+                match self.entry(&at)?.same_weights_as.as_deref() {
+                    Some(other) => at = other.to_owned(),
+                    None => return Ok(at),
+                }
+            }
+            Err(error(name, "`same_weights_as` goes round in a circle".into()))
+        };
+        let mut networks = Vec::new();
+        for e in self.entries.iter().filter(|e| e.kind == EntryKind::Onnx) {
+            let file = self.dir.as_deref().unwrap_or(Path::new(".")).join(e.file.as_deref().unwrap_or_default());
+            let (_, model) = crate::onnx::read_metadata(&file)?;
+            // Each initialiser's Debug text: exact (floats print as the shortest text that reads
+            // back the same), and independent of the metadata, which names the file's own entry.
+            let weights: Vec<String> = model.graph.map(|g| g.initializer.iter().map(|t| format!("{t:?}")).collect()).unwrap_or_default();
+            if let Some(other) = &e.same_weights_as {
+                if !e.provenance.contains(other.as_str()) {
+                    return Err(error(&e.name, format!("a copy of {other} (`same_weights_as`) whose provenance does not say so: {:?}", e.provenance)));
+                }
+            }
+            networks.push((e, origin(&e.name)?, weights));
+        }
+        for (i, (a, origin_a, wa)) in networks.iter().enumerate() {
+            for (b, origin_b, wb) in &networks[i + 1..] {
+                match (wa == wb, origin_a == origin_b) {
+                    (true, false) => return Err(error(&b.name, format!("holds the same network as {}, and the manifest does not say so (`same_weights_as`)", a.name))),
+                    (false, true) => return Err(error(&b.name, format!("the manifest says it holds the network of {origin_b}, as {} does, and the weights differ", a.name))),
+                    _ => {}
+                }
+            }
+        }
+        Ok(())
     }
 
     /// A fresh instance of the policy `name` for `role`, in `arena`, ticking every `tick_s`.

@@ -24,6 +24,60 @@ fn the_shipped_library_has_the_heuristic_the_trained_policies_and_every_syntheti
 }
 
 #[test]
+fn each_shipped_networks_provenance_matches_its_weights() {
+    // Two shipped files hold the same network exactly when the manifest says one is a copy
+    // (`same_weights_as`), and the copy's provenance says so in words. The library of b7a8cbc
+    // shipped `characterized-1-attacker` as "phase-two run 5" with the weights of
+    // `warm-start-attacker`: run 5's last block drew version 0 of its attacker history, the
+    // warm-start attacker itself.
+    let lib = Library::shipped();
+    lib.check_copies().unwrap();
+    assert_eq!(lib.entry("characterized-1-attacker").unwrap().same_weights_as.as_deref(), Some("warm-start-attacker"));
+
+    // Unsaid, or said of files that differ, it is refused, naming the entry.
+    let dir = tempfile::tempdir().unwrap();
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("library");
+    for f in std::fs::read_dir(&shipped).unwrap() {
+        let f = f.unwrap().path();
+        if f.extension().is_some_and(|x| x == "onnx") {
+            std::fs::copy(&f, dir.path().join(f.file_name().unwrap())).unwrap();
+        }
+    }
+    let manifest = std::fs::read_to_string(shipped.join("manifest.toml")).unwrap();
+    let unsaid = library_with(dir.path(), &manifest.replace("same_weights_as = \"warm-start-attacker\"\n", "")).unwrap();
+    let e = unsaid.check_copies().unwrap_err().to_string();
+    assert!(e.contains("characterized-1-attacker") && e.contains("warm-start-attacker") && e.contains("does not say so"), "{e}");
+    // characterized-2-attacker claimed (in both fields) to be a copy of characterized-3-attacker.
+    let (head, tail) = manifest.split_at(manifest.find("name = \"characterized-2-attacker\"").unwrap());
+    let tail = tail.replacen("provenance = \"", "same_weights_as = \"characterized-3-attacker\"\nprovenance = \"a copy of characterized-3-attacker, ", 1);
+    let e = library_with(dir.path(), &format!("{head}{tail}")).unwrap().check_copies().unwrap_err().to_string();
+    assert!(e.contains("characterized-2-attacker") && e.contains("weights differ"), "{e}");
+}
+
+#[test]
+fn same_weights_as_must_name_another_onnx_entry_of_the_role() {
+    let dir = tempfile::tempdir().unwrap();
+    let fixture = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/onnx/valid_defender.onnx");
+    let bytes = std::fs::read(&fixture).unwrap();
+    std::fs::write(dir.path().join("net.onnx"), &bytes).unwrap();
+    let sha = sha256_hex(&bytes);
+    let entry = |name: &str, role: &str, extra: &str| {
+        format!("[[policy]]\nname = \"{name}\"\nrole = \"{role}\"\nkind = \"onnx\"\nfile = \"net.onnx\"\nsha256 = \"{sha}\"\nstyle = \"test\"\nprovenance = \"fixture\"\n{extra}")
+    };
+    let ok = format!("{}{}", entry("a", "defender", ""), entry("b", "defender", "same_weights_as = \"a\"\n"));
+    assert!(library_with(dir.path(), &ok).is_ok());
+    for (bad, why) in [
+        (format!("{}{}", entry("a", "defender", ""), entry("b", "defender", "same_weights_as = \"c\"\n")), "a name not in the manifest"),
+        (format!("{}{}", entry("a", "attacker", ""), entry("b", "defender", "same_weights_as = \"a\"\n")), "another role"),
+        (entry("b", "defender", "same_weights_as = \"b\"\n"), "itself"),
+        (format!("{}[[policy]]\nname = \"heuristic\"\nrole = \"defender\"\nkind = \"builtin\"\nstyle = \"s\"\nprovenance = \"p\"\nsame_weights_as = \"a\"\n", entry("a", "defender", "")), "a built-in"),
+    ] {
+        let e = library_with(dir.path(), &bad).expect_err(why);
+        assert!(e.contains("same_weights_as"), "{why}: {e}");
+    }
+}
+
+#[test]
 fn unknown_names_and_wrong_roles_are_refused_with_what_exists() {
     let lib = Library::shipped();
     let arena = Arena::default();

@@ -49,6 +49,9 @@ fn smoke_pipeline_runs_every_stage_and_a_killed_run_resumes_to_the_same_policies
     // The library loads, every trained file passes the contract with its role, and the
     // evaluation covers the heuristic and the four trained defenders against every strategy.
     let library = Library::load(&whole.join("library")).unwrap();
+    // A trained attacker that is a copy of the warm-start one (a phase-two run's last block can
+    // draw version 0 of its history) is written as one, and only then.
+    library.check_copies().unwrap();
     let arena = fencing_game::Arena::default();
     for name in fencing_runtime::train::trained_names() {
         library.instantiate(name, Role::Defender, &arena, 0.01).unwrap_or_else(|e| panic!("{name}: {e}"));

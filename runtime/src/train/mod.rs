@@ -687,6 +687,18 @@ pub fn train(request: &TrainRequest) -> Result<TrainSummary, String> {
                 Role::Defender => style_text.clone(),
                 Role::Attacker => format!("trained attacker, the opponent of `{name}` at the end of its training (usable as a synthetic player)"),
             };
+            // A phase-two run's last block trains the defender against an attacker drawn from
+            // the run's history, whose version 0 is the warm-start attacker: then this file is a
+            // copy of `warm-start-attacker`, and the manifest says so (the library of b7a8cbc
+            // shipped one as "phase-two run 5", unsaid).
+            let version = (role == Role::Attacker && state.phase == 2)
+                .then(|| state.attacker_history.iter().position(|h| fencing_training::onnx_bytes(&h.policy, role, &entry_name, &meta) == bytes))
+                .flatten();
+            let (copy_of, drawn) = match version {
+                Some(0) => (Some("warm-start-attacker".to_owned()), ": the attacker its last block trained the defender against, drawn from the run's attacker history, is version 0, warm-start-attacker itself".to_owned()),
+                Some(k) => (None, format!(": the attacker its last block trained the defender against is version {k} of the run's attacker history (0 is the warm-start attacker)")),
+                None => (None, String::new()),
+            };
             entries.push(LibraryEntry {
                 name: entry_name,
                 role,
@@ -695,12 +707,13 @@ pub fn train(request: &TrainRequest) -> Result<TrainSummary, String> {
                 sha256: Some(fencing_policies::library::sha256_hex(&bytes)),
                 style,
                 provenance: format!(
-                    "fencing train, seed {}, {origin}, commit {commit}, {} PPO updates, {:.0} s of training{}",
+                    "fencing train, seed {}, {origin}, commit {commit}, {} PPO updates, {:.0} s of training{}{drawn}",
                     c.seed,
                     state.updates_done,
                     state.seconds,
                     if state.phase == 2 { format!(" after phase one's {} updates in {:.0} s", p1.updates_done, p1.seconds) } else { String::new() }
                 ),
+                same_weights_as: copy_of,
             });
         }
     }
