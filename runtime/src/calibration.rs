@@ -429,6 +429,16 @@ pub fn calibrate(config: &CalibrationConfig, library: &Library, settings: &Simul
     scaled.speed_scale = config.speed_scale;
     let settings = &scaled;
     let base = *library.person_population();
+    // The starting population is part of the run's identity: candidates are recorded by their
+    // point in the fitted parameters' cube, and the parameters not fitted come from the start.
+    let start_path = dir.join("start-population.json");
+    let start_text = serde_json::to_string_pretty(&base).map_err(|e| e.to_string())?;
+    match std::fs::read_to_string(&start_path) {
+        Ok(found) if found.trim_end() != start_text => return Err(format!("{}: this folder holds a run from another starting population; use another folder", start_path.display())),
+        Ok(_) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => std::fs::write(&start_path, start_text + "\n").map_err(|e| format!("{}: {e}", start_path.display()))?,
+        Err(e) => return Err(format!("{}: {e}", start_path.display())),
+    }
     let start_point = point_of(&base);
     let study = |population: &PersonPopulation, defender: &str, seed: u64| {
         let lib = library.clone().with_person_population(*population);

@@ -79,6 +79,18 @@ fn a_smoke_calibration_writes_a_population_resumes_and_refuses_another_configura
     assert_eq!(String::from_utf8_lossy(&third.stderr).matches("(on record)").count(), 6);
     assert_eq!(lines(&dir.join("evaluations.jsonl")), extended, "the cut candidate played again to the same line");
 
+    // Another starting population in the same folder is refused, naming the file.
+    let start = dir.with_extension("start.toml");
+    let mut other_start = PersonPopulation::load(&dir.join("person-population.toml")).unwrap();
+    other_start.min_vigour = fencing_policies::attackers::person::Dist::Fixed { value: 0.7 };
+    std::fs::write(&start, other_start.to_toml()).unwrap();
+    let from_other = calibrate(&dir, &["--start", start.to_str().unwrap()]);
+    assert!(!from_other.status.success());
+    let err = String::from_utf8_lossy(&from_other.stderr);
+    assert!(err.contains("start-population.json") && err.contains("another starting population"), "{err}");
+    assert_eq!(lines(&dir.join("evaluations.jsonl")), extended, "the refused run wrote nothing");
+    let _ = std::fs::remove_file(&start);
+
     // Another configuration in the same folder is refused, naming the file.
     let other = calibrate(&dir, &["--speed-scale", "0.5"]);
     assert!(!other.status.success());
