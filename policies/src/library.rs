@@ -245,11 +245,12 @@ impl Library {
         };
         let mut networks = Vec::new();
         for e in self.entries.iter().filter(|e| e.kind == EntryKind::Onnx) {
-            let file = self.dir.as_deref().unwrap_or(Path::new(".")).join(e.file.as_deref().unwrap_or_default());
+            let file = self.file_of(e)?;
             let (_, model) = crate::onnx::read_metadata(&file)?;
             // Each initialiser's Debug text: exact (floats print as the shortest text that reads
             // back the same), and independent of the metadata, which names the file's own entry.
-            let weights: Vec<String> = model.graph.map(|g| g.initializer.iter().map(|t| format!("{t:?}")).collect()).unwrap_or_default();
+            let graph = model.graph.ok_or_else(|| error(&e.name, format!("{} has no graph", file.display())))?;
+            let weights: Vec<String> = graph.initializer.iter().map(|t| format!("{t:?}")).collect();
             if let Some(other) = &e.same_weights_as {
                 if !e.provenance.contains(other.as_str()) {
                     return Err(error(&e.name, format!("a copy of {other} (`same_weights_as`) whose provenance does not say so: {:?}", e.provenance)));
@@ -267,6 +268,13 @@ impl Library {
             }
         }
         Ok(())
+    }
+
+    /// Where an ONNX entry's file is (its `file` beside the manifest; parsing has checked that
+    /// every ONNX entry names one inside the library's folder).
+    fn file_of(&self, e: &LibraryEntry) -> Result<PathBuf, LibraryError> {
+        let file = e.file.as_deref().ok_or_else(|| LibraryError::Entry { path: self.manifest_path.clone(), name: e.name.clone(), reason: "an onnx entry needs `file`".into() })?;
+        Ok(self.dir.as_deref().unwrap_or(Path::new(".")).join(file))
     }
 
     /// A fresh instance of the policy `name` for `role`, in `arena`, ticking every `tick_s`.
@@ -289,7 +297,7 @@ impl Library {
                 }
             }),
             EntryKind::Onnx => {
-                let file = self.dir.as_deref().unwrap_or(Path::new(".")).join(e.file.as_deref().unwrap_or_default());
+                let file = self.file_of(e)?;
                 let bytes = std::fs::read(&file).map_err(|err| LibraryError::Read { path: file.clone(), message: err.to_string() })?;
                 let found = sha256_hex(&bytes);
                 let expected = e.sha256.as_deref().unwrap_or_default();

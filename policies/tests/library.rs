@@ -61,9 +61,7 @@ fn same_weights_as_must_name_another_onnx_entry_of_the_role() {
     let bytes = std::fs::read(&fixture).unwrap();
     std::fs::write(dir.path().join("net.onnx"), &bytes).unwrap();
     let sha = sha256_hex(&bytes);
-    let entry = |name: &str, role: &str, extra: &str| {
-        format!("[[policy]]\nname = \"{name}\"\nrole = \"{role}\"\nkind = \"onnx\"\nfile = \"net.onnx\"\nsha256 = \"{sha}\"\nstyle = \"test\"\nprovenance = \"fixture\"\n{extra}")
-    };
+    let entry = |name: &str, role: &str, extra: &str| onnx_entry(name, role, &sha, extra);
     let ok = format!("{}{}", entry("a", "defender", ""), entry("b", "defender", "same_weights_as = \"a\"\n"));
     assert!(library_with(dir.path(), &ok).is_ok());
     for (bad, why) in [
@@ -87,6 +85,11 @@ fn unknown_names_and_wrong_roles_are_refused_with_what_exists() {
     assert!(e.contains("attacker") && e.contains("defender"), "{e}");
 }
 
+/// A manifest entry for the ONNX file `net.onnx`, with `extra` lines after its fields.
+fn onnx_entry(name: &str, role: &str, sha: &str, extra: &str) -> String {
+    format!("[[policy]]\nname = \"{name}\"\nrole = \"{role}\"\nkind = \"onnx\"\nfile = \"net.onnx\"\nsha256 = \"{sha}\"\nstyle = \"test\"\nprovenance = \"fixture\"\n{extra}")
+}
+
 fn library_with(dir: &Path, manifest: &str) -> Result<Library, String> {
     std::fs::write(dir.join("manifest.toml"), manifest).unwrap();
     Library::load(dir).map_err(|e| e.to_string())
@@ -98,9 +101,7 @@ fn onnx_entries_are_checked_against_their_sha256() {
     let fixture = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/onnx/valid_defender.onnx");
     let bytes = std::fs::read(&fixture).unwrap();
     std::fs::write(dir.path().join("net.onnx"), &bytes).unwrap();
-    let entry = |sha: &str, role: &str| {
-        format!("[[policy]]\nname = \"net\"\nrole = \"{role}\"\nkind = \"onnx\"\nfile = \"net.onnx\"\nsha256 = \"{sha}\"\nstyle = \"test\"\nprovenance = \"fixture\"\n")
-    };
+    let entry = |sha: &str, role: &str| onnx_entry("net", role, sha, "");
     let arena = Arena::default();
     let lib = library_with(dir.path(), &entry(&sha256_hex(&bytes), "defender")).unwrap();
     let p = lib.instantiate("net", Role::Defender, &arena, 0.01).unwrap();
